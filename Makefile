@@ -1,0 +1,186 @@
+# decoupled - top-level GNU Makefile.
+#
+#   make            library, plugins and tools into build/
+#   make deps       install the Debian packages the project needs (apt-get)
+#   make check      every test, then the unit tests again under ASan/UBSan
+#   make demo       render scenes/demo.json to out/
+#   make install    PREFIX=/usr/local DESTDIR= (headers, libraries, .pc, plugins)
+#   make clean
+#
+# Components add themselves through fragments included below
+# (plugins/*/plugin.mk, tools/*/tool.mk, tests/tests.mk, validation/*.mk,
+# bench/bench.mk). A fragment appends to:
+#   PLUGINS          shared objects under build/plugins/
+#   TOOLS            executables under build/bin/
+#   CHECK_TARGETS    phony targets that `make check` runs (each must fail on failure)
+#   DEPS_PACKAGES    Debian packages it needs
+#   CLEAN_DIRS       extra directories `make clean` removes
+
+.DEFAULT_GOAL := all
+SHELL := /bin/bash
+
+BUILD ?= build
+OUT   ?= out
+# Real production volumes (tests and benchmarks only; never copied here).
+DC_DATA ?= ../shared/data
+
+CC  ?= cc
+CXX ?= c++
+ifeq ($(origin CC),default)
+CC := gcc
+endif
+ifeq ($(origin CXX),default)
+CXX := g++
+endif
+
+OPT      ?= -O2 -g
+WARN     := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wstrict-prototypes -Wpointer-arith -Wundef
+CSTD     := -std=c99
+DEPFLAGS  = -MMD -MP
+LIB_CFLAGS := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -DDC_BUILDING_LIB -D_POSIX_C_SOURCE=200809L -Iinclude -Ilib
+# Plugins and tools: same warnings, C99 or C++17 where a dependency is C++.
+PLUGIN_CFLAGS   := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -D_POSIX_C_SOURCE=200809L -Iinclude
+PLUGIN_CXXFLAGS := -std=c++17 -Wall -Wextra -Werror $(OPT) -fPIC -fvisibility=hidden -Iinclude
+TOOL_CFLAGS     := $(CSTD) $(WARN) $(OPT) -D_POSIX_C_SOURCE=200809L -Iinclude
+TOOL_CXXFLAGS   := -std=c++17 -Wall -Wextra -Werror $(OPT) -Iinclude
+
+# Version: the header is the single source of truth.
+VERSION_MAJOR := $(shell sed -n 's/^\#define DC_VERSION_MAJOR \([0-9]*\)/\1/p' include/decoupled.h)
+VERSION_MINOR := $(shell sed -n 's/^\#define DC_VERSION_MINOR \([0-9]*\)/\1/p' include/decoupled.h)
+VERSION_PATCH := $(shell sed -n 's/^\#define DC_VERSION_PATCH \([0-9]*\)/\1/p' include/decoupled.h)
+VERSION := $(VERSION_MAJOR).$(VERSION_MINOR).$(VERSION_PATCH)
+
+# Install layout (GNU style, all overridable).
+DESTDIR      ?=
+PREFIX       ?= /usr/local
+LIBDIR       ?= $(PREFIX)/lib
+INCLUDEDIR   ?= $(PREFIX)/include
+BINDIR       ?= $(PREFIX)/bin
+PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
+PLUGINDIR    ?= $(LIBDIR)/decoupled/plugins
+INSTALL      ?= install
+INSTALL_DATA ?= $(INSTALL) -m 644
+
+PLUGINS :=
+TOOLS :=
+CHECK_TARGETS :=
+DEPS_PACKAGES := build-essential pkg-config libcmocka-dev
+CLEAN_DIRS :=
+
+#==== Library ==============================================================
+
+LIB_SRCS := $(wildcard lib/*.c) plugins/homogeneous/homogeneous_shader.c
+LIB_OBJS := $(patsubst %.c,$(BUILD)/obj/lib/%.o,$(LIB_SRCS))
+LIB_A    := $(BUILD)/lib/libdecoupled.a
+LIB_SO_REAL := $(BUILD)/lib/libdecoupled.so.$(VERSION)
+LIB_SO_MAJOR := $(BUILD)/lib/libdecoupled.so.$(VERSION_MAJOR)
+LIB_SO   := $(BUILD)/lib/libdecoupled.so
+LIB_PC   := $(BUILD)/decoupled.pc
+LIB_LIBS := -lm -ldl -lpthread
+
+$(BUILD)/obj/lib/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(LIB_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(LIB_A): $(LIB_OBJS)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(LIB_SO_REAL): $(LIB_OBJS)
+	@mkdir -p $(dir $@)
+	$(CC) -shared -Wl,-soname=libdecoupled.so.$(VERSION_MAJOR) -Wl,--no-undefined -o $@ $^ $(LIB_LIBS)
+
+$(LIB_SO_MAJOR) $(LIB_SO): $(LIB_SO_REAL)
+	ln -sf $(notdir $<) $@
+
+$(LIB_PC): decoupled.pc.in include/decoupled.h
+	@mkdir -p $(dir $@)
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
+	    -e 's|@VERSION@|$(VERSION)|' -e 's|@PLUGINDIR@|$(PLUGINDIR)|' $< > $@
+
+.PHONY: all lib plugins tools
+lib: $(LIB_A) $(LIB_SO) $(LIB_SO_MAJOR) $(LIB_PC)
+
+#==== Components ===========================================================
+
+include $(sort $(wildcard plugins/*/plugin.mk))
+include $(sort $(wildcard tools/*/tool.mk))
+include $(wildcard tests/tests.mk)
+include $(sort $(wildcard validation/*.mk))
+include $(wildcard bench/bench.mk)
+
+plugins: $(PLUGINS)
+tools: $(TOOLS)
+all: lib plugins tools
+
+#==== Dependencies =========================================================
+
+# Idempotent and non-interactive: a no-op when every package is present.
+.PHONY: deps
+deps:
+	@missing=$$(for p in $(sort $(DEPS_PACKAGES)); do \
+	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed$$' || echo $$p; done); \
+	if [ -z "$$missing" ]; then echo "deps: all $(words $(sort $(DEPS_PACKAGES))) packages present"; \
+	else echo "deps: installing" $$missing; \
+	  SUDO=$$( [ $$(id -u) -eq 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; fi
+
+#==== Tests ================================================================
+
+.PHONY: check test
+# Every suite runs even when an earlier one fails (-k); the summary decides.
+RESULTS := $(BUILD)/test-results
+check: all
+	@rm -rf $(RESULTS); mkdir -p $(RESULTS)
+	@$(MAKE) --no-print-directory -k $(CHECK_TARGETS); rc=$$?; \
+	tests/summarize.sh $(RESULTS) && exit $$rc
+test: check
+
+#==== Install ==============================================================
+
+.PHONY: install install-lib install-includes install-pc install-plugins install-tools uninstall
+install: install-lib install-includes install-pc install-plugins install-tools
+
+install-lib: lib
+	$(INSTALL) -d $(DESTDIR)$(LIBDIR)
+	$(INSTALL_DATA) $(LIB_A) $(DESTDIR)$(LIBDIR)/
+	$(INSTALL) -m 755 $(LIB_SO_REAL) $(DESTDIR)$(LIBDIR)/
+	ln -sf libdecoupled.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libdecoupled.so.$(VERSION_MAJOR)
+	ln -sf libdecoupled.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libdecoupled.so
+
+install-includes:
+	$(INSTALL) -d $(DESTDIR)$(INCLUDEDIR)
+	$(INSTALL_DATA) include/decoupled.h include/decoupled_shader.h $(DESTDIR)$(INCLUDEDIR)/
+
+install-pc: $(LIB_PC)
+	$(INSTALL) -d $(DESTDIR)$(PKGCONFIGDIR)
+	$(INSTALL_DATA) $(LIB_PC) $(DESTDIR)$(PKGCONFIGDIR)/
+
+install-plugins: plugins
+	$(INSTALL) -d $(DESTDIR)$(PLUGINDIR)
+	$(if $(PLUGINS),$(INSTALL) -m 755 $(PLUGINS) $(DESTDIR)$(PLUGINDIR)/)
+
+install-tools: tools
+	$(INSTALL) -d $(DESTDIR)$(BINDIR)
+	$(if $(TOOLS),$(INSTALL) -m 755 $(TOOLS) $(DESTDIR)$(BINDIR)/)
+
+uninstall:
+	rm -f $(DESTDIR)$(LIBDIR)/libdecoupled.a $(DESTDIR)$(LIBDIR)/libdecoupled.so*
+	rm -f $(DESTDIR)$(INCLUDEDIR)/decoupled.h $(DESTDIR)$(INCLUDEDIR)/decoupled_shader.h
+	rm -f $(DESTDIR)$(PKGCONFIGDIR)/decoupled.pc
+	rm -rf $(DESTDIR)$(PLUGINDIR)
+	$(foreach t,$(TOOLS),rm -f $(DESTDIR)$(BINDIR)/$(notdir $(t));)
+
+#==== Housekeeping =========================================================
+
+.PHONY: clean list
+clean:
+	rm -rf $(BUILD) $(OUT) $(CLEAN_DIRS)
+
+list:
+	@echo "targets: all lib plugins tools deps check demo validate bench install uninstall clean"
+	@echo "plugins: $(PLUGINS)"
+	@echo "tools:   $(TOOLS)"
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

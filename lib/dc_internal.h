@@ -1,0 +1,200 @@
+/*
+ * dc_internal.h - private structures shared by the files of lib/.
+ * Nothing here is part of the API or the ABI.
+ */
+#ifndef DC_INTERNAL_H
+#define DC_INTERNAL_H
+
+#include <stdarg.h> /* va_list */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "decoupled.h"
+
+#if defined(__GNUC__)
+#define DC_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define DC_PRINTF(a, b)
+#endif
+
+#define DC_MESSAGE_SIZE 1024
+#define DC_NAME_SIZE 128
+
+/* Points per batched eval() call. Camera marches use the full batch; shadow
+ * marches use a smaller one so early termination saves work. */
+#define DC_BATCH 256
+#define DC_SHADOW_BATCH 64
+
+/* Random streams (dc_random_uniform): the library uses 0 .. 0xffff. */
+enum {
+    DC_STREAM_STEP_JITTER = 1,
+    DC_STREAM_RAY_JITTER = 2,
+    DC_STREAM_ROULETTE = 3,
+    DC_STREAM_STRATUM = 4,
+    DC_STREAM_LIGHT = 5,
+    DC_STREAM_SHADOW_SEED = 6,
+    DC_STREAM_TRACKING = 7
+};
+
+/*==== Affine transforms: 3x4 row-major, p' = M p ===========================*/
+
+typedef struct dc_affine {
+    float m[12];
+} dc_affine;
+
+void dc_affine_identity(dc_affine *a);
+int dc_affine_invert(const dc_affine *a, dc_affine *out); /* 0 if singular */
+void dc_affine_point(const dc_affine *a, const float p[3], float out[3]);
+void dc_affine_vector(const dc_affine *a, const float v[3], float out[3]);
+
+/*==== Context ==============================================================*/
+
+typedef struct dc_shader_entry {
+    const dc_shader_desc *desc;
+    dc_plugin *plugin;
+} dc_shader_entry;
+
+struct dc_plugin {
+    void *handle; /* dlopen handle, NULL for registered tables */
+    char *path;   /* "" for registered tables */
+    const dc_plugin_desc *desc;
+};
+
+struct dc_volume {
+    dc_context *ctx;
+    const dc_shader_desc *shader;
+    char name[DC_NAME_SIZE];
+    /* Parameter storage: values[i] points into storage owned by the volume. */
+    void **values;
+    dc_affine to_world, to_object;
+    /* Filled at commit. */
+    void *instance;
+    int initialized;
+    float lower[3], upper[3];   /* object-space bounds */
+    float wlower[3], wupper[3]; /* world-space bounds of the box */
+};
+
+struct dc_context {
+    dc_allocator allocator;
+    dc_error_fn error_fn;
+    void *error_user;
+    char *plugin_path;
+    dc_host host;
+    char message[DC_MESSAGE_SIZE];
+    char shader_message[DC_MESSAGE_SIZE]; /* last error logged by a shader */
+
+    dc_plugin **plugins;
+    uint32_t plugin_count, plugin_cap;
+    dc_shader_entry *shaders;
+    uint32_t shader_count, shader_cap;
+    dc_volume **volumes;
+    uint32_t volume_count, volume_cap;
+
+    int committed;
+    float wlower[3], wupper[3];
+};
+
+/* Allocation through the context's allocator. */
+void *dc_alloc(const dc_context *ctx, size_t size);
+void *dc_calloc(const dc_context *ctx, size_t size);
+void dc_free(const dc_context *ctx, void *p);
+char *dc_strdup(const dc_context *ctx, const char *s);
+/* Grow *array (element size elem) so that it holds at least need elements. */
+dc_status dc_grow(const dc_context *ctx, void **array, uint32_t *cap, uint32_t need, size_t elem);
+
+/* Record a build-time error on the context and pass it to the callback. */
+dc_status dc_context_fail(dc_context *ctx, dc_status status, const char *fmt, ...) DC_PRINTF(3, 4);
+
+/* Register a plugin table (shared by dlopen loading and built-ins). */
+dc_status dc_plugin_register(dc_context *ctx, const dc_plugin_desc *desc, void *handle,
+                             const char *path, dc_plugin **out);
+void dc_plugin_unload_all(dc_context *ctx);
+const dc_shader_desc *dc_shader_find(const dc_context *ctx, const char *name);
+
+/*==== Per-thread buffer ====================================================*/
+
+/* Summed closure of all volumes at one batch of points. */
+typedef struct dc_batch {
+    float px[DC_BATCH], py[DC_BATCH], pz[DC_BATCH], t[DC_BATCH];
+    float ox[DC_BATCH], oy[DC_BATCH], oz[DC_BATCH];
+    float ss[3][DC_BATCH], sa[3][DC_BATCH], le[3][DC_BATCH], g[DC_BATCH];
+    float acc_ss[3][DC_BATCH], acc_sa[3][DC_BATCH], acc_le[3][DC_BATCH], acc_g[DC_BATCH];
+    float t0[DC_BATCH], t1[DC_BATCH]; /* extent of the step of each point */
+} dc_batch;
+
+/* One ray-volume interval. */
+typedef struct dc_interval {
+    float t0, t1;
+    float step;      /* world length of one step at the requested rate */
+    uint32_t volume; /* index into ctx->volumes */
+} dc_interval;
+
+struct dc_segments {
+    const dc_context *ctx;
+    dc_segment *seg;
+    double *cdf; /* cdf[i]: scatter mass of segments 0..i (channel average) */
+    uint32_t count, cap;
+    float tmin, tmax;
+    dc_stats stats;
+    char message[DC_MESSAGE_SIZE];
+
+    dc_interval *intervals;
+    uint32_t interval_cap;
+    float *bounds; /* sorted interval endpoints, 2 per interval */
+    uint32_t *active;
+    dc_batch *batch; /* aligned to DC_BATCH_ALIGN */
+};
+
+/* Record a per-ray error on the buffer and pass it to the callback. */
+dc_status dc_segments_fail(dc_segments *seg, dc_status status, const char *fmt, ...)
+    DC_PRINTF(3, 4);
+
+/*==== Marching (march.c) ===================================================*/
+
+/* A validated ray with a unit direction. */
+typedef struct dc_ray_unit {
+    float org[3], dir[3];
+    float tmin, tmax;
+    float time;
+    uint64_t seed;
+} dc_ray_unit;
+
+dc_status dc_ray_normalize(dc_segments *seg, const dc_ray *ray, dc_ray_unit *out);
+dc_status dc_march_options_check(dc_segments *seg, const dc_march_options *opt,
+                                 const char *what);
+
+/* What the step walker reports for each batch of steps. Return nonzero to stop
+ * the walk early (shadow rays whose transmittance reached zero). */
+typedef int (*dc_step_fn)(void *user, const dc_batch *b, uint32_t n);
+
+typedef struct dc_walk {
+    const dc_context *ctx;
+    dc_segments *seg;
+    const dc_ray_unit *ray;
+    const dc_march_options *opt;
+    uint32_t batch;  /* points per eval call, <= DC_BATCH */
+    int shadow;      /* counts into shadow_points */
+    dc_step_fn fn;
+    void *user;
+    float tend;      /* OUTPUT: end of the last interval (or tmin if none) */
+} dc_walk;
+
+/* Place steps along the ray through every volume, evaluate the shaders in
+ * batches and hand the summed closures to walk->fn. Sub-intervals where no
+ * volume is active are skipped. */
+dc_status dc_walk_ray(dc_walk *walk);
+
+/* Optical depth of one segment-like step per channel. */
+static inline float dc_avg3(const float v[3]) { return (v[0] + v[1] + v[2]) * (1.0f / 3.0f); }
+
+/* (1 - exp(-x)) / x, stable near 0. */
+float dc_one_minus_exp_over(float x);
+
+/* splitmix64 finaliser: the counter-based hash behind dc_random_uniform. */
+uint64_t dc_hash64(uint64_t x);
+
+/*==== Built-in shaders =====================================================*/
+
+extern const dc_plugin_desc dc_builtin_plugin;
+
+#endif /* DC_INTERNAL_H */
