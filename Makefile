@@ -8,7 +8,7 @@
 #   make clean
 #
 # Components add themselves through fragments included below
-# (plugins/*/plugin.mk, tools/*/tool.mk, tests/tests.mk, validation/*.mk,
+# (plugins/*/plugin.mk, tools/*/tool.mk, tests/*.mk, validation/*.mk,
 # bench/bench.mk). A fragment appends to:
 #   PLUGINS          shared objects under build/plugins/
 #   TOOLS            executables under build/bin/
@@ -105,7 +105,7 @@ lib: $(LIB_A) $(LIB_SO) $(LIB_SO_MAJOR) $(LIB_PC)
 
 include $(sort $(wildcard plugins/*/plugin.mk))
 include $(sort $(wildcard tools/*/tool.mk))
-include $(wildcard tests/tests.mk)
+include $(sort $(wildcard tests/*.mk))
 include $(sort $(wildcard validation/*.mk))
 include $(wildcard bench/bench.mk)
 
