@@ -37,11 +37,11 @@ OPT      ?= -O2 -g
 WARN     := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wstrict-prototypes -Wpointer-arith -Wundef
 CSTD     := -std=c99
 DEPFLAGS  = -MMD -MP
-LIB_CFLAGS := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -DDC_BUILDING_LIB -D_POSIX_C_SOURCE=200809L -Iinclude -Ilib
+LIB_CFLAGS := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 -Iinclude -Ilib -Iplugins/homogeneous
 # Plugins and tools: same warnings, C99 or C++17 where a dependency is C++.
-PLUGIN_CFLAGS   := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -D_POSIX_C_SOURCE=200809L -Iinclude
+PLUGIN_CFLAGS   := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -D_XOPEN_SOURCE=700 -Iinclude
 PLUGIN_CXXFLAGS := -std=c++17 -Wall -Wextra -Werror $(OPT) -fPIC -fvisibility=hidden -Iinclude
-TOOL_CFLAGS     := $(CSTD) $(WARN) $(OPT) -D_POSIX_C_SOURCE=200809L -Iinclude
+TOOL_CFLAGS     := $(CSTD) $(WARN) $(OPT) -D_XOPEN_SOURCE=700 -Iinclude
 TOOL_CXXFLAGS   := -std=c++17 -Wall -Wextra -Werror $(OPT) -Iinclude
 
 # Version: the header is the single source of truth.
@@ -70,7 +70,7 @@ CLEAN_DIRS :=
 #==== Library ==============================================================
 
 LIB_SRCS := $(wildcard lib/*.c) plugins/homogeneous/homogeneous_shader.c
-LIB_OBJS := $(patsubst %.c,$(BUILD)/obj/lib/%.o,$(LIB_SRCS))
+LIB_OBJS := $(patsubst %.c,$(BUILD)/obj/libdecoupled/%.o,$(LIB_SRCS))
 LIB_A    := $(BUILD)/lib/libdecoupled.a
 LIB_SO_REAL := $(BUILD)/lib/libdecoupled.so.$(VERSION)
 LIB_SO_MAJOR := $(BUILD)/lib/libdecoupled.so.$(VERSION_MAJOR)
@@ -78,7 +78,7 @@ LIB_SO   := $(BUILD)/lib/libdecoupled.so
 LIB_PC   := $(BUILD)/decoupled.pc
 LIB_LIBS := -lm -ldl -lpthread
 
-$(BUILD)/obj/lib/%.o: %.c
+$(BUILD)/obj/libdecoupled/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(LIB_CFLAGS) $(DEPFLAGS) -c $< -o $@
 

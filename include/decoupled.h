@@ -107,8 +107,9 @@ DC_API void dc_context_desc_init(dc_context_desc *desc);
 /*! dc_context_create() : make a context with the built-in shaders
  *  ("homogeneous") registered. desc may be NULL for defaults.
  *  @return DC_OK | DC_ERROR_INVALID_ARGUMENT (out NULL, bad struct_size) |
- *  DC_ERROR_OUT_OF_MEMORY. On failure *out is NULL and the message is read
- *  with dc_context_last_error_message(NULL).
+ *  DC_ERROR_OUT_OF_MEMORY. On failure *out is NULL and the message goes to
+ *  desc->error_fn (there is no context to keep it; the library has no
+ *  global state).
  *  Ownership: the caller owns *out and frees it with dc_context_destroy().
  *  [thread-safe] */
 DC_API dc_status dc_context_create(const dc_context_desc *desc, dc_context **out);
@@ -123,8 +124,8 @@ DC_API void dc_context_destroy(dc_context *ctx);
 DC_API void dc_context_set_error_callback(dc_context *ctx, dc_error_fn fn, void *user);
 
 /*! dc_context_last_error_message() : the message of the last failed
- *  build-time call on ctx ("" if none), or of the last failed
- *  dc_context_create() on this thread when ctx is NULL. Valid until the next
+ *  build-time call on ctx ("" if none); with ctx NULL, a static note that
+ *  create failures are reported through desc->error_fn. Valid until the next
  *  failure on ctx. Ownership: stays with the library. [build-time] */
 DC_API const char *dc_context_last_error_message(const dc_context *ctx);
 

@@ -102,6 +102,9 @@ char *dc_strdup(const dc_context *ctx, const char *s);
 /* Grow *array (element size elem) so that it holds at least need elements. */
 dc_status dc_grow(const dc_context *ctx, void **array, uint32_t *cap, uint32_t need, size_t elem);
 
+/* "float", "color", ... */
+const char *dc_param_type_name(dc_param_type type);
+
 /* Record a build-time error on the context and pass it to the callback. */
 dc_status dc_context_fail(dc_context *ctx, dc_status status, const char *fmt, ...) DC_PRINTF(3, 4);
 
@@ -113,21 +116,39 @@ const dc_shader_desc *dc_shader_find(const dc_context *ctx, const char *name);
 
 /*==== Per-thread buffer ====================================================*/
 
-/* Summed closure of all volumes at one batch of points. */
+/* One batch of steps: where each step lies, its sample point, and the
+ * closure summed over every volume active there. */
 typedef struct dc_batch {
-    float px[DC_BATCH], py[DC_BATCH], pz[DC_BATCH], t[DC_BATCH];
-    float ox[DC_BATCH], oy[DC_BATCH], oz[DC_BATCH];
+    float t[DC_BATCH];                 /* sample point of each step */
+    float t0[DC_BATCH], t1[DC_BATCH];  /* extent of each step */
+    float px[DC_BATCH], py[DC_BATCH], pz[DC_BATCH]; /* object space of one volume */
+    /* Summed closure (what the step callback reads). */
     float ss[3][DC_BATCH], sa[3][DC_BATCH], le[3][DC_BATCH], g[DC_BATCH];
-    float acc_ss[3][DC_BATCH], acc_sa[3][DC_BATCH], acc_le[3][DC_BATCH], acc_g[DC_BATCH];
-    float t0[DC_BATCH], t1[DC_BATCH]; /* extent of the step of each point */
+    /* One volume's closure when several overlap. */
+    float vss[3][DC_BATCH], vsa[3][DC_BATCH], vle[3][DC_BATCH], vg[DC_BATCH];
+    /* Tracking walks: the majorant in force at each point. */
+    float majorant[DC_BATCH];
 } dc_batch;
 
 /* One ray-volume interval. */
 typedef struct dc_interval {
     float t0, t1;
-    float step;      /* world length of one step at the requested rate */
-    uint32_t volume; /* index into ctx->volumes */
+    float step;        /* world length of one step at the requested rate */
+    float majorant;    /* tracking walks: bound on sigma_t over the interval */
+    float org[3];      /* the ray in the volume's object space */
+    float dir[3];
+    const dc_volume *volume;
 } dc_interval;
+
+/* Scratch of one ray walk. A segments buffer holds two, so that a shadow
+ * march can run from inside the callback of a camera march (brute force). */
+typedef struct dc_walk_scratch {
+    dc_interval *intervals;
+    float *bounds;     /* sorted interval endpoints */
+    uint32_t *active;  /* intervals covering the current sub-interval */
+    uint32_t cap;      /* capacity of intervals and active; bounds has 2x */
+    dc_batch *batch;   /* aligned to DC_BATCH_ALIGN */
+} dc_walk_scratch;
 
 struct dc_segments {
     const dc_context *ctx;
@@ -138,11 +159,7 @@ struct dc_segments {
     dc_stats stats;
     char message[DC_MESSAGE_SIZE];
 
-    dc_interval *intervals;
-    uint32_t interval_cap;
-    float *bounds; /* sorted interval endpoints, 2 per interval */
-    uint32_t *active;
-    dc_batch *batch; /* aligned to DC_BATCH_ALIGN */
+    dc_walk_scratch camera, shadow;
 };
 
 /* Record a per-ray error on the buffer and pass it to the callback. */
@@ -173,7 +190,9 @@ typedef struct dc_walk {
     const dc_ray_unit *ray;
     const dc_march_options *opt;
     uint32_t batch;  /* points per eval call, <= DC_BATCH */
-    int shadow;      /* counts into shadow_points */
+    int shadow;      /* uses the shadow scratch and counts into shadow_points */
+    int tracking;    /* place points as a Poisson process at the majorant
+                        rate (unbiased tracking) instead of in steps */
     dc_step_fn fn;
     void *user;
     float tend;      /* OUTPUT: end of the last interval (or tmin if none) */
@@ -184,7 +203,26 @@ typedef struct dc_walk {
  * volume is active are skipped. */
 dc_status dc_walk_ray(dc_walk *walk);
 
-/* Optical depth of one segment-like step per channel. */
+void dc_walk_scratch_free(const dc_context *ctx, dc_walk_scratch *s);
+
+/* The internal entry points behind dc_march and dc_transmittance, for a ray
+ * and options already checked. */
+dc_status dc_march_unit(const dc_context *ctx, const dc_ray_unit *ray, const dc_march_options *opt,
+                        dc_segments *seg);
+dc_status dc_shadow_march(const dc_context *ctx, const dc_ray_unit *ray, const dc_march_options *opt,
+                          dc_segments *seg, float out[3]);
+/* Transmittance by ratio tracking (unbiased; needs majorants). */
+dc_status dc_shadow_track(const dc_context *ctx, const dc_ray_unit *ray, const dc_march_options *opt,
+                          dc_segments *seg, float out[3]);
+dc_status dc_estimate_reference(const dc_context *ctx, const dc_ray_unit *ray,
+                                const dc_estimate_options *opt, dc_segments *seg,
+                                dc_estimate_result *out);
+/* Light one scattering point at ray parameter t (estimate.c). */
+dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, dc_segments *seg,
+                         const dc_ray_unit *ray, float t, float g, const float weight[3],
+                         uint32_t index, int tracking, float radiance[3]);
+
+/* Mean of three channels. */
 static inline float dc_avg3(const float v[3]) { return (v[0] + v[1] + v[2]) * (1.0f / 3.0f); }
 
 /* (1 - exp(-x)) / x, stable near 0. */

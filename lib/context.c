@@ -1,0 +1,589 @@
+/*
+ * context.c - contexts, errors, allocation, volumes and their parameters,
+ * commit.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dc_internal.h"
+
+/*==== Version and status ===================================================*/
+
+unsigned dc_version_number(void) { return DC_VERSION_NUMBER; }
+const char *dc_version_string(void) { return DC_VERSION_STRING; }
+
+const char *dc_status_string(dc_status status)
+{
+    switch (status) {
+    case DC_OK: return "DC_OK";
+    case DC_ERROR_UNKNOWN: return "DC_ERROR_UNKNOWN";
+    case DC_ERROR_INVALID_ARGUMENT: return "DC_ERROR_INVALID_ARGUMENT";
+    case DC_ERROR_INVALID_OPERATION: return "DC_ERROR_INVALID_OPERATION";
+    case DC_ERROR_OUT_OF_MEMORY: return "DC_ERROR_OUT_OF_MEMORY";
+    case DC_ERROR_IO: return "DC_ERROR_IO";
+    case DC_ERROR_PLUGIN_ABI: return "DC_ERROR_PLUGIN_ABI";
+    case DC_ERROR_PLUGIN_FAILED: return "DC_ERROR_PLUGIN_FAILED";
+    case DC_ERROR_CANCELLED: return "DC_ERROR_CANCELLED";
+    case DC_ERROR_UNSUPPORTED: return "DC_ERROR_UNSUPPORTED";
+    }
+    return "DC_ERROR_UNKNOWN";
+}
+
+/*==== Allocation ===========================================================*/
+
+static void *default_alloc(void *user, size_t size, size_t align)
+{
+    (void)user;
+    void *p = NULL;
+    if (align < sizeof(void *)) align = sizeof(void *);
+    if (posix_memalign(&p, align, size ? size : 1) != 0) return NULL;
+    return p;
+}
+
+static void default_free(void *user, void *p)
+{
+    (void)user;
+    free(p);
+}
+
+void *dc_alloc(const dc_context *ctx, size_t size)
+{
+    return ctx->allocator.alloc(ctx->allocator.user, size, DC_BATCH_ALIGN);
+}
+
+void *dc_calloc(const dc_context *ctx, size_t size)
+{
+    void *p = dc_alloc(ctx, size);
+    if (p) memset(p, 0, size);
+    return p;
+}
+
+void dc_free(const dc_context *ctx, void *p)
+{
+    if (p) ctx->allocator.free(ctx->allocator.user, p);
+}
+
+char *dc_strdup(const dc_context *ctx, const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = (char *)dc_alloc(ctx, n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+dc_status dc_grow(const dc_context *ctx, void **array, uint32_t *cap, uint32_t need, size_t elem)
+{
+    if (need <= *cap) return DC_OK;
+    uint32_t ncap = *cap ? *cap : 8;
+    while (ncap < need) {
+        if (ncap > UINT32_MAX / 2) return DC_ERROR_OUT_OF_MEMORY;
+        ncap *= 2;
+    }
+    void *p = dc_alloc(ctx, (size_t)ncap * elem);
+    if (!p) return DC_ERROR_OUT_OF_MEMORY;
+    if (*array) {
+        memcpy(p, *array, (size_t)*cap * elem);
+        dc_free(ctx, *array);
+    }
+    *array = p;
+    *cap = ncap;
+    return DC_OK;
+}
+
+/*==== Errors ===============================================================*/
+
+dc_status dc_context_fail(dc_context *ctx, dc_status status, const char *fmt, ...)
+{
+    if (!ctx) return status;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(ctx->message, DC_MESSAGE_SIZE, fmt, ap);
+    va_end(ap);
+    if (ctx->error_fn) ctx->error_fn(ctx->error_user, status, ctx->message);
+    return status;
+}
+
+/* The library keeps no global state, so a failed create has nowhere to keep
+ * its message: it goes to the error callback of the desc instead. */
+static dc_status create_fail(const dc_context_desc *desc, dc_status status, const char *message)
+{
+    if (desc && desc->struct_size >= offsetof(dc_context_desc, error_user) + sizeof(void *) &&
+        desc->error_fn)
+        desc->error_fn(desc->error_user, status, message);
+    return status;
+}
+
+const char *dc_context_last_error_message(const dc_context *ctx)
+{
+    if (!ctx)
+        return "dc_context_create failed: its reason went to the error callback of the "
+               "dc_context_desc";
+    return ctx->message;
+}
+
+void dc_context_set_error_callback(dc_context *ctx, dc_error_fn fn, void *user)
+{
+    if (!ctx) return;
+    ctx->error_fn = fn;
+    ctx->error_user = user;
+}
+
+/*==== Host services offered to plugins =====================================*/
+
+/* A shader's log at DC_LOG_ERROR becomes part of the context's next message. */
+static void host_log(const dc_host *host, dc_log_level level, const char *message)
+{
+    dc_context *ctx = (dc_context *)host->host_data;
+    if (!message) return;
+    if (level >= DC_LOG_ERROR) {
+        snprintf(ctx->shader_message, sizeof ctx->shader_message, "%s", message);
+    } else if (level >= DC_LOG_WARNING) {
+        fprintf(stderr, "decoupled: warning: %s\n", message);
+    }
+}
+
+static dc_status host_resolve_path(const dc_host *host, const char *path, char *out,
+                                   size_t out_size)
+{
+    (void)host;
+    if (!path || !out) return DC_ERROR_INVALID_ARGUMENT;
+    if (strlen(path) + 1 > out_size) return DC_ERROR_INVALID_ARGUMENT;
+    FILE *f = fopen(path, "rb");
+    if (!f) return DC_ERROR_IO;
+    fclose(f);
+    memcpy(out, path, strlen(path) + 1);
+    return DC_OK;
+}
+
+/*==== Context ==============================================================*/
+
+void dc_context_desc_init(dc_context_desc *desc)
+{
+    if (!desc) return;
+    memset(desc, 0, sizeof *desc);
+    desc->struct_size = (uint32_t)sizeof *desc;
+}
+
+dc_status dc_context_create(const dc_context_desc *desc, dc_context **out)
+{
+    if (desc && (desc->struct_size < sizeof(uint32_t) || desc->struct_size > sizeof(dc_context_desc)))
+        return DC_ERROR_INVALID_ARGUMENT; /* cannot even trust its callback */
+    if (!out) return create_fail(desc, DC_ERROR_INVALID_ARGUMENT, "dc_context_create: out is NULL");
+    *out = NULL;
+    dc_context_desc d;
+    dc_context_desc_init(&d);
+    if (desc) memcpy(&d, desc, desc->struct_size);
+    dc_allocator alloc = {default_alloc, default_free, NULL};
+    if (d.allocator) {
+        if (!d.allocator->alloc || !d.allocator->free)
+            return create_fail(desc, DC_ERROR_INVALID_ARGUMENT,
+                               "dc_context_create: allocator needs both alloc and free");
+        alloc = *d.allocator;
+    }
+    dc_context *ctx = (dc_context *)alloc.alloc(alloc.user, sizeof *ctx, DC_BATCH_ALIGN);
+    if (!ctx) return create_fail(desc, DC_ERROR_OUT_OF_MEMORY, "dc_context_create: out of memory");
+    memset(ctx, 0, sizeof *ctx);
+    ctx->allocator = alloc;
+    ctx->error_fn = d.error_fn;
+    ctx->error_user = d.error_user;
+    ctx->host.abi_version = DC_ABI_VERSION;
+    ctx->host.struct_size = (uint32_t)sizeof ctx->host;
+    ctx->host.host_data = ctx;
+    ctx->host.log = host_log;
+    ctx->host.resolve_path = host_resolve_path;
+    for (int k = 0; k < 3; ++k) {
+        ctx->wlower[k] = INFINITY;
+        ctx->wupper[k] = -INFINITY;
+    }
+    if (d.plugin_path && !(ctx->plugin_path = dc_strdup(ctx, d.plugin_path))) {
+        dc_context_destroy(ctx);
+        return create_fail(desc, DC_ERROR_OUT_OF_MEMORY, "dc_context_create: out of memory");
+    }
+    dc_status st = dc_plugin_register(ctx, &dc_builtin_plugin, NULL, "", NULL);
+    if (st != DC_OK) {
+        create_fail(desc, st, ctx->message);
+        dc_context_destroy(ctx);
+        return st;
+    }
+    *out = ctx;
+    return DC_OK;
+}
+
+static void volume_release(dc_context *ctx, dc_volume *v)
+{
+    if (v->initialized && v->shader->release) v->shader->release(v->instance);
+    v->initialized = 0;
+    v->instance = NULL;
+    (void)ctx;
+}
+
+static void volume_destroy(dc_context *ctx, dc_volume *v)
+{
+    volume_release(ctx, v);
+    for (uint32_t i = 0; i < v->shader->param_count; ++i) {
+        const dc_param_desc *p = &v->shader->params[i];
+        if (p->type == DC_PARAM_STRING) {
+            char **s = (char **)v->values[i];
+            uint32_t n = p->array_length ? p->array_length : 1;
+            for (uint32_t k = 0; k < n; ++k) dc_free(ctx, s[k]);
+        }
+        dc_free(ctx, v->values[i]);
+    }
+    dc_free(ctx, v->values);
+    dc_free(ctx, v);
+}
+
+void dc_context_destroy(dc_context *ctx)
+{
+    if (!ctx) return;
+    for (uint32_t i = 0; i < ctx->volume_count; ++i) volume_destroy(ctx, ctx->volumes[i]);
+    dc_free(ctx, ctx->volumes);
+    dc_free(ctx, ctx->shaders);
+    dc_plugin_unload_all(ctx);
+    dc_free(ctx, ctx->plugin_path);
+    ctx->allocator.free(ctx->allocator.user, ctx);
+}
+
+int dc_context_is_committed(const dc_context *ctx) { return ctx && ctx->committed; }
+
+dc_status dc_context_bounds(const dc_context *ctx, float lower[3], float upper[3])
+{
+    if (!ctx || !lower || !upper) return DC_ERROR_INVALID_ARGUMENT;
+    if (!ctx->committed) return DC_ERROR_INVALID_OPERATION;
+    memcpy(lower, ctx->wlower, sizeof ctx->wlower);
+    memcpy(upper, ctx->wupper, sizeof ctx->wupper);
+    return DC_OK;
+}
+
+/*==== Volumes ==============================================================*/
+
+static size_t param_elem_size(dc_param_type type)
+{
+    switch (type) {
+    case DC_PARAM_FLOAT: return sizeof(float);
+    case DC_PARAM_INT: return sizeof(int32_t);
+    case DC_PARAM_COLOR:
+    case DC_PARAM_VECTOR:
+    case DC_PARAM_POINT: return 3 * sizeof(float);
+    case DC_PARAM_STRING: return sizeof(char *);
+    }
+    return 0;
+}
+
+const char *dc_param_type_name(dc_param_type type)
+{
+    switch (type) {
+    case DC_PARAM_FLOAT: return "float";
+    case DC_PARAM_INT: return "int";
+    case DC_PARAM_COLOR: return "color";
+    case DC_PARAM_VECTOR: return "vector";
+    case DC_PARAM_POINT: return "point";
+    case DC_PARAM_STRING: return "string";
+    }
+    return "unknown";
+}
+
+/* Write the default value into a freshly allocated parameter slot. */
+static dc_status param_set_default(dc_context *ctx, const dc_param_desc *p, void *slot)
+{
+    uint32_t n = p->array_length ? p->array_length : 1;
+    for (uint32_t k = 0; k < n; ++k) {
+        switch (p->type) {
+        case DC_PARAM_FLOAT: ((float *)slot)[k] = p->default_value.f[0]; break;
+        case DC_PARAM_INT: ((int32_t *)slot)[k] = p->default_value.i; break;
+        case DC_PARAM_COLOR:
+        case DC_PARAM_VECTOR:
+        case DC_PARAM_POINT: memcpy((float *)slot + 3 * k, p->default_value.f, 3 * sizeof(float)); break;
+        case DC_PARAM_STRING: {
+            char *s = dc_strdup(ctx, p->default_value.s ? p->default_value.s : "");
+            if (!s) return DC_ERROR_OUT_OF_MEMORY;
+            ((char **)slot)[k] = s;
+            break;
+        }
+        }
+    }
+    return DC_OK;
+}
+
+dc_status dc_volume_create(dc_context *ctx, const char *shader_name, dc_volume **out)
+{
+    if (out) *out = NULL;
+    if (!ctx) return DC_ERROR_INVALID_ARGUMENT;
+    if (!shader_name || !out)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT, "dc_volume_create: %s is NULL",
+                               shader_name ? "out" : "shader_name");
+    if (ctx->committed)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_OPERATION,
+                               "dc_volume_create: context is committed; cannot add volume of "
+                               "shader '%s'",
+                               shader_name);
+    const dc_shader_desc *shader = dc_shader_find(ctx, shader_name);
+    if (!shader && !strchr(shader_name, '/')) {
+        /* Not registered: try a plugin of the same name on the search path. */
+        char saved[DC_MESSAGE_SIZE];
+        memcpy(saved, ctx->message, sizeof saved);
+        dc_error_fn fn = ctx->error_fn;
+        ctx->error_fn = NULL;
+        if (dc_context_load_plugin(ctx, shader_name, NULL) == DC_OK) shader = dc_shader_find(ctx, shader_name);
+        ctx->error_fn = fn;
+        memcpy(ctx->message, saved, sizeof saved);
+    }
+    if (!shader)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "dc_volume_create: unknown shader '%s' (not registered, and no "
+                               "plugin '%s.so' on the plugin path)",
+                               shader_name, shader_name);
+    dc_status st = dc_grow(ctx, (void **)&ctx->volumes, &ctx->volume_cap, ctx->volume_count + 1,
+                           sizeof(dc_volume *));
+    dc_volume *v = st == DC_OK ? (dc_volume *)dc_calloc(ctx, sizeof *v) : NULL;
+    if (!v) return dc_context_fail(ctx, DC_ERROR_OUT_OF_MEMORY, "dc_volume_create: out of memory");
+    v->ctx = ctx;
+    v->shader = shader;
+    snprintf(v->name, sizeof v->name, "volume %u", (unsigned)ctx->volume_count);
+    dc_affine_identity(&v->to_world);
+    dc_affine_identity(&v->to_object);
+    v->values = (void **)dc_calloc(ctx, (shader->param_count ? shader->param_count : 1) * sizeof(void *));
+    if (!v->values) {
+        dc_free(ctx, v);
+        return dc_context_fail(ctx, DC_ERROR_OUT_OF_MEMORY, "dc_volume_create: out of memory");
+    }
+    ctx->volumes[ctx->volume_count++] = v; /* from here on, destroy frees it */
+    for (uint32_t i = 0; i < shader->param_count; ++i) {
+        const dc_param_desc *p = &shader->params[i];
+        uint32_t n = p->array_length ? p->array_length : 1;
+        v->values[i] = dc_calloc(ctx, n * param_elem_size(p->type));
+        if (!v->values[i] || param_set_default(ctx, p, v->values[i]) != DC_OK) {
+            ctx->volume_count--;
+            volume_destroy(ctx, v);
+            return dc_context_fail(ctx, DC_ERROR_OUT_OF_MEMORY, "dc_volume_create: out of memory");
+        }
+    }
+    *out = v;
+    return DC_OK;
+}
+
+dc_status dc_volume_set_name(dc_volume *vol, const char *name)
+{
+    if (!vol) return DC_ERROR_INVALID_ARGUMENT;
+    if (!name) return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT, "dc_volume_set_name: name is NULL");
+    if (vol->ctx->committed)
+        return dc_context_fail(vol->ctx, DC_ERROR_INVALID_OPERATION,
+                               "dc_volume_set_name: context is committed ('%s')", vol->name);
+    snprintf(vol->name, sizeof vol->name, "%s", name);
+    return DC_OK;
+}
+
+static int types_compatible(dc_param_type declared, dc_param_type given)
+{
+    if (declared == given) return 1;
+    int dv = declared == DC_PARAM_VECTOR || declared == DC_PARAM_POINT;
+    int gv = given == DC_PARAM_VECTOR || given == DC_PARAM_POINT;
+    return dv && gv;
+}
+
+/* Check one numeric component against the finite and min/max rules. */
+static dc_status check_number(dc_volume *vol, const dc_param_desc *p, double x, uint32_t index)
+{
+    const char *sh = vol->shader->name;
+    if (!isfinite(x))
+        return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "shader '%s' (%s): parameter '%s' value %g (component %u) is not finite",
+                               sh, vol->name, p->name, x, (unsigned)index);
+    if ((p->flags & DC_PARAM_HAS_MIN) && x < p->min)
+        return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "shader '%s' (%s): parameter '%s' value %g is below its minimum %g",
+                               sh, vol->name, p->name, x, p->min);
+    if ((p->flags & DC_PARAM_HAS_MAX) && x > p->max)
+        return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "shader '%s' (%s): parameter '%s' value %g is above its maximum %g",
+                               sh, vol->name, p->name, x, p->max);
+    return DC_OK;
+}
+
+dc_status dc_volume_set_param(dc_volume *vol, const char *name, dc_param_type type,
+                              const void *data, uint32_t count)
+{
+    if (!vol) return DC_ERROR_INVALID_ARGUMENT;
+    dc_context *ctx = vol->ctx;
+    const dc_shader_desc *sh = vol->shader;
+    if (!name || !data)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT, "dc_volume_set_param: %s is NULL",
+                               name ? "data" : "name");
+    if (ctx->committed)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_OPERATION,
+                               "shader '%s' (%s): cannot set parameter '%s': context is committed",
+                               sh->name, vol->name, name);
+    uint32_t i = 0;
+    while (i < sh->param_count && strcmp(sh->params[i].name, name) != 0) ++i;
+    if (i == sh->param_count)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT, "shader '%s' (%s): unknown parameter '%s'",
+                               sh->name, vol->name, name);
+    const dc_param_desc *p = &sh->params[i];
+    uint32_t n = p->array_length ? p->array_length : 1;
+    if (!types_compatible(p->type, type))
+        return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "shader '%s' (%s): parameter '%s' is of type %s, not %s", sh->name,
+                               vol->name, name, dc_param_type_name(p->type), dc_param_type_name(type));
+    if (count != n)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "shader '%s' (%s): parameter '%s' takes %u value%s, not %u", sh->name,
+                               vol->name, name, (unsigned)n, n == 1 ? "" : "s", (unsigned)count);
+    uint32_t comps = (p->type == DC_PARAM_FLOAT) ? 1 : 3;
+    if (p->type == DC_PARAM_INT) {
+        for (uint32_t k = 0; k < n; ++k) {
+            dc_status st = check_number(vol, p, ((const int32_t *)data)[k], k);
+            if (st != DC_OK) return st;
+        }
+        memcpy(vol->values[i], data, n * sizeof(int32_t));
+    } else if (p->type == DC_PARAM_STRING) {
+        const char *const *src = (const char *const *)data;
+        for (uint32_t k = 0; k < n; ++k)
+            if (!src[k])
+                return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
+                                       "shader '%s' (%s): parameter '%s': string is NULL", sh->name,
+                                       vol->name, name);
+        char **dst = (char **)vol->values[i];
+        for (uint32_t k = 0; k < n; ++k) {
+            char *s = dc_strdup(ctx, src[k]);
+            if (!s) return dc_context_fail(ctx, DC_ERROR_OUT_OF_MEMORY, "dc_volume_set_param: out of memory");
+            dc_free(ctx, dst[k]);
+            dst[k] = s;
+        }
+    } else {
+        const float *f = (const float *)data;
+        for (uint32_t k = 0; k < n * comps; ++k) {
+            dc_status st = check_number(vol, p, f[k], k);
+            if (st != DC_OK) return st;
+        }
+        memcpy(vol->values[i], data, n * comps * sizeof(float));
+    }
+    return DC_OK;
+}
+
+dc_status dc_volume_set_float(dc_volume *vol, const char *name, float value)
+{
+    return dc_volume_set_param(vol, name, DC_PARAM_FLOAT, &value, 1);
+}
+
+dc_status dc_volume_set_int(dc_volume *vol, const char *name, int value)
+{
+    int32_t v = (int32_t)value;
+    return dc_volume_set_param(vol, name, DC_PARAM_INT, &v, 1);
+}
+
+dc_status dc_volume_set_color(dc_volume *vol, const char *name, const float rgb[3])
+{
+    return dc_volume_set_param(vol, name, DC_PARAM_COLOR, rgb, 1);
+}
+
+dc_status dc_volume_set_vector(dc_volume *vol, const char *name, const float xyz[3])
+{
+    /* VECTOR matches VECTOR and POINT parameters alike. */
+    return dc_volume_set_param(vol, name, DC_PARAM_VECTOR, xyz, 1);
+}
+
+dc_status dc_volume_set_string(dc_volume *vol, const char *name, const char *value)
+{
+    return dc_volume_set_param(vol, name, DC_PARAM_STRING, &value, 1);
+}
+
+dc_status dc_volume_set_transform(dc_volume *vol, const float m[16])
+{
+    if (!vol) return DC_ERROR_INVALID_ARGUMENT;
+    if (!m) return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT, "dc_volume_set_transform: m is NULL");
+    if (vol->ctx->committed)
+        return dc_context_fail(vol->ctx, DC_ERROR_INVALID_OPERATION,
+                               "dc_volume_set_transform (%s): context is committed", vol->name);
+    for (int k = 0; k < 16; ++k)
+        if (!isfinite(m[k]))
+            return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
+                                   "dc_volume_set_transform (%s): element %d is not finite", vol->name, k);
+    if (m[12] != 0.0f || m[13] != 0.0f || m[14] != 0.0f || m[15] != 1.0f)
+        return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "dc_volume_set_transform (%s): last row is (%g %g %g %g), not (0 0 0 1)",
+                               vol->name, m[12], m[13], m[14], m[15]);
+    dc_affine a, inv;
+    memcpy(a.m, m, sizeof a.m);
+    if (!dc_affine_invert(&a, &inv))
+        return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
+                               "dc_volume_set_transform (%s): matrix is singular", vol->name);
+    vol->to_world = a;
+    vol->to_object = inv;
+    return DC_OK;
+}
+
+/*==== Commit ===============================================================*/
+
+static void release_all(dc_context *ctx)
+{
+    for (uint32_t i = 0; i < ctx->volume_count; ++i) volume_release(ctx, ctx->volumes[i]);
+}
+
+/* World-space box around the transformed corners of the object box. */
+static void world_bounds(dc_volume *v)
+{
+    for (int k = 0; k < 3; ++k) {
+        v->wlower[k] = INFINITY;
+        v->wupper[k] = -INFINITY;
+    }
+    for (int c = 0; c < 8; ++c) {
+        float p[3] = {(c & 1) ? v->upper[0] : v->lower[0], (c & 2) ? v->upper[1] : v->lower[1],
+                      (c & 4) ? v->upper[2] : v->lower[2]};
+        float w[3];
+        dc_affine_point(&v->to_world, p, w);
+        for (int k = 0; k < 3; ++k) {
+            if (w[k] < v->wlower[k]) v->wlower[k] = w[k];
+            if (w[k] > v->wupper[k]) v->wupper[k] = w[k];
+        }
+    }
+}
+
+dc_status dc_context_commit(dc_context *ctx)
+{
+    if (!ctx) return DC_ERROR_INVALID_ARGUMENT;
+    if (ctx->committed)
+        return dc_context_fail(ctx, DC_ERROR_INVALID_OPERATION, "dc_context_commit: already committed");
+    for (int k = 0; k < 3; ++k) {
+        ctx->wlower[k] = INFINITY;
+        ctx->wupper[k] = -INFINITY;
+    }
+    for (uint32_t i = 0; i < ctx->volume_count; ++i) {
+        dc_volume *v = ctx->volumes[i];
+        const dc_shader_desc *sh = v->shader;
+        ctx->shader_message[0] = '\0';
+        dc_init_args ia = {DC_ABI_HEADER(dc_init_args), &ctx->host, sh, (const void *const *)v->values,
+                           v->name, &v->instance};
+        v->instance = NULL;
+        dc_status st = sh->init(&ia);
+        if (st != DC_OK) {
+            char reason[DC_MESSAGE_SIZE];
+            snprintf(reason, sizeof reason, "%s", ctx->shader_message[0] ? ctx->shader_message : dc_status_string(st));
+            release_all(ctx);
+            return dc_context_fail(ctx, DC_ERROR_PLUGIN_FAILED, "dc_context_commit: shader '%s' (%s): init failed: %s",
+                                   sh->name, v->name, reason);
+        }
+        v->initialized = 1;
+        ctx->shader_message[0] = '\0';
+        dc_bounds_args ba = {DC_ABI_HEADER(dc_bounds_args), v->instance, v->lower, v->upper};
+        st = sh->bounds(&ba);
+        int ok = st == DC_OK;
+        for (int k = 0; ok && k < 3; ++k)
+            ok = isfinite(v->lower[k]) && isfinite(v->upper[k]) && v->lower[k] <= v->upper[k];
+        if (!ok) {
+            release_all(ctx);
+            return dc_context_fail(ctx, DC_ERROR_PLUGIN_FAILED,
+                                   "dc_context_commit: shader '%s' (%s): bounds failed or are not a "
+                                   "finite box%s%s",
+                                   sh->name, v->name, ctx->shader_message[0] ? ": " : "", ctx->shader_message);
+        }
+        world_bounds(v);
+        for (int k = 0; k < 3; ++k) {
+            if (v->wlower[k] < ctx->wlower[k]) ctx->wlower[k] = v->wlower[k];
+            if (v->wupper[k] > ctx->wupper[k]) ctx->wupper[k] = v->wupper[k];
+        }
+    }
+    ctx->committed = 1;
+    return DC_OK;
+}

@@ -1,0 +1,174 @@
+/*
+ * estimate.c - turnkey single-ray estimators over a host light callback:
+ * decoupled ray marching, and classic (brute-force) ray marching as a fair
+ * reference. Both return single-scattered plus emitted radiance and the
+ * transmittance to tmax.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "dc_internal.h"
+
+void dc_estimate_options_init(dc_estimate_options *opt)
+{
+    if (!opt) return;
+    memset(opt, 0, sizeof *opt);
+    opt->struct_size = (uint32_t)sizeof *opt;
+    opt->estimator = DC_ESTIMATOR_DECOUPLED;
+    dc_march_options_init(&opt->march);
+    dc_march_options_init(&opt->shadow);
+    opt->light_samples = 1;
+}
+
+/* Light one scattering point: host light sample, volume shadow ray, phase.
+ * Adds weight * phase * T_shadow * L_light to radiance. */
+dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, dc_segments *seg,
+                         const dc_ray_unit *ray, float t, float g, const float weight[3], uint32_t index,
+                         int tracking, float radiance[3])
+{
+    const uint64_t seed = ray->seed;
+    const float P[3] = {ray->org[0] + t * ray->dir[0], ray->org[1] + t * ray->dir[1],
+                        ray->org[2] + t * ray->dir[2]};
+    const float u[3] = {dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index),
+                        dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index + 1),
+                        dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index + 2)};
+    dc_light_sample ls;
+    if (!opt->light(opt->light_user, P, u, &ls)) return DC_OK;
+    float Li = ls.radiance[0] + ls.radiance[1] + ls.radiance[2];
+    if (!(Li > 0.0f) || !(ls.distance > 0.0f)) return DC_OK;
+    dc_ray_unit shadow = {{P[0], P[1], P[2]}, {ls.dir[0], ls.dir[1], ls.dir[2]}, 0.0f, ls.distance, ray->time,
+                          dc_hash64(seed ^ ((uint64_t)DC_STREAM_SHADOW_SEED << 32) ^ index)};
+    float T[3];
+    dc_status st = tracking ? dc_shadow_track(ctx, &shadow, &opt->shadow, seg, T)
+                            : dc_shadow_march(ctx, &shadow, &opt->shadow, seg, T);
+    if (st != DC_OK) return st;
+    /* Light travels along -ls.dir, leaves along -ray->dir. */
+    const float cos_theta = ls.dir[0] * ray->dir[0] + ls.dir[1] * ray->dir[1] + ls.dir[2] * ray->dir[2];
+    const float phase = dc_phase_hg(g, cos_theta);
+    for (int c = 0; c < 3; ++c) radiance[c] += weight[c] * phase * T[c] * ls.radiance[c];
+    return DC_OK;
+}
+
+/*==== Decoupled ============================================================*/
+
+static dc_status estimate_decoupled(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
+                                    dc_segments *seg, dc_estimate_result *out)
+{
+    dc_status st = dc_march_unit(ctx, ray, &opt->march, seg);
+    if (st != DC_OK) return st;
+    dc_segments_emission(seg, out->radiance);
+    dc_segments_transmittance(seg, seg->tmax, out->transmittance);
+    if (!opt->light || !(dc_segments_scatter_probability(seg) > 0.0f)) return DC_OK;
+
+    /* L distances stratified over the CDF, each stratum jittered on its own. */
+    const uint32_t L = opt->light_samples;
+    const float inv_L = 1.0f / (float)L;
+    for (uint32_t k = 0; k < L; ++k) {
+        float u = ((float)k + dc_random_uniform(ray->seed, DC_STREAM_STRATUM, k)) * inv_L;
+        if (u >= 1.0f) u = 0.99999994f;
+        dc_distance_sample ds;
+        if (dc_segments_sample_distance(seg, u, &ds) != DC_OK) continue;
+        float w[3] = {ds.weight[0] * inv_L, ds.weight[1] * inv_L, ds.weight[2] * inv_L};
+        st = dc_light_point(ctx, opt, seg, ray, ds.t, ds.g, w, k, 0, out->radiance);
+        if (st != DC_OK) return st;
+    }
+    return DC_OK;
+}
+
+/*==== Brute force ==========================================================*/
+
+typedef struct brute_state {
+    const dc_context *ctx;
+    const dc_estimate_options *opt;
+    dc_segments *seg;
+    const dc_ray_unit *ray;
+    double tau[3];
+    float radiance[3];
+    uint32_t step;
+    dc_status status;
+} brute_state;
+
+/* Classic marching: at each step, emission integrated over the step, and,
+ * where the step scatters, one shadow ray from its sample point. The sample
+ * is uniform in the step, so len * sigma_s T(x) L(x) is unbiased for the
+ * step's in-scattering integral when the medium is constant over the step. */
+static int brute_steps(void *user, const dc_batch *b, uint32_t n)
+{
+    brute_state *s = (brute_state *)user;
+    for (uint32_t i = 0; i < n; ++i, ++s->step) {
+        const float len = b->t1[i] - b->t0[i];
+        const float ss[3] = {b->ss[0][i], b->ss[1][i], b->ss[2][i]};
+        float w[3], od[3];
+        for (int c = 0; c < 3; ++c) {
+            const float st = ss[c] + b->sa[c][i];
+            od[c] = st * len;
+            const float T0 = (float)exp(-s->tau[c]);
+            if (b->le[c][i] != 0.0f) s->radiance[c] += b->le[c][i] * T0 * len * dc_one_minus_exp_over(od[c]);
+            w[c] = len * ss[c] * T0 * expf(-st * (b->t[i] - b->t0[i]));
+        }
+        if (s->opt->light && (ss[0] > 0.0f || ss[1] > 0.0f || ss[2] > 0.0f)) {
+            dc_status st = dc_light_point(s->ctx, s->opt, s->seg, s->ray, b->t[i], b->g[i], w, s->step, 0,
+                                          s->radiance);
+            if (st != DC_OK) {
+                s->status = st;
+                return 1;
+            }
+        }
+        for (int c = 0; c < 3; ++c) s->tau[c] += od[c];
+    }
+    return 0;
+}
+
+static dc_status estimate_brute_force(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
+                                      dc_segments *seg, dc_estimate_result *out)
+{
+    brute_state s = {ctx, opt, seg, ray, {0, 0, 0}, {0, 0, 0}, 0, DC_OK};
+    seg->stats.rays++;
+    dc_walk w = {ctx, seg, ray, &opt->march, DC_BATCH, 0, 0, brute_steps, &s, 0.0f};
+    dc_status st = dc_walk_ray(&w);
+    if (st == DC_OK) st = s.status;
+    for (int c = 0; c < 3; ++c) {
+        out->radiance[c] = s.radiance[c];
+        out->transmittance[c] = (float)exp(-s.tau[c]);
+    }
+    return st;
+}
+
+/*==== Entry ================================================================*/
+
+dc_status dc_estimate(const dc_context *ctx, const dc_ray *ray, const dc_estimate_options *opt, dc_segments *seg,
+                      dc_estimate_result *out)
+{
+    if (!seg) return DC_ERROR_INVALID_ARGUMENT;
+    seg->count = 0;
+    if (!ctx || !ray || !opt || !out)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_estimate: %s is NULL",
+                                !ctx ? "ctx" : !ray ? "ray" : !opt ? "opt" : "out");
+    memset(out, 0, sizeof *out);
+    out->transmittance[0] = out->transmittance[1] = out->transmittance[2] = 1.0f;
+    if (ctx != seg->ctx)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT,
+                                "dc_estimate: the segments buffer belongs to another context");
+    if (!ctx->committed)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_OPERATION,
+                                "dc_estimate: context is not committed (call dc_context_commit first)");
+    if (opt->struct_size != sizeof *opt)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT,
+                                "dc_estimate: options struct_size %u is not %u (call dc_estimate_options_init)",
+                                (unsigned)opt->struct_size, (unsigned)sizeof *opt);
+    dc_status st = dc_march_options_check(seg, &opt->march, "dc_estimate (march)");
+    if (st == DC_OK) st = dc_march_options_check(seg, &opt->shadow, "dc_estimate (shadow)");
+    if (st != DC_OK) return st;
+    if (opt->light_samples < 1 || opt->light_samples > 4096)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_estimate: light_samples %u is outside [1, 4096]",
+                                (unsigned)opt->light_samples);
+    dc_ray_unit r;
+    if ((st = dc_ray_normalize(seg, ray, &r)) != DC_OK) return st;
+    switch (opt->estimator) {
+    case DC_ESTIMATOR_DECOUPLED: return estimate_decoupled(ctx, &r, opt, seg, out);
+    case DC_ESTIMATOR_BRUTE_FORCE: return estimate_brute_force(ctx, &r, opt, seg, out);
+    case DC_ESTIMATOR_REFERENCE: return dc_estimate_reference(ctx, &r, opt, seg, out);
+    }
+    return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_estimate: estimator %d is not a dc_estimator value",
+                            (int)opt->estimator);
+}

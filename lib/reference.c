@@ -1,0 +1,97 @@
+/*
+ * reference.c - the unbiased reference estimator, there to measure the bias
+ * of the marching estimators. Tentative collisions are drawn as a Poisson
+ * process at the shader-declared majorant rate (no step size anywhere):
+ *   transmittance: ratio tracking, T <- T (1 - sigma_t(x) / majorant);
+ *   in-scattering and emission: at every tentative collision x,
+ *   T(x) (sigma_s(x) L(x) + Le(x)) / majorant, which by Campbell's theorem
+ *   has expectation integral of T (sigma_s L + Le) dt.
+ * A shader without a majorant makes it fail with DC_ERROR_UNSUPPORTED.
+ */
+#include <math.h>
+
+#include "dc_internal.h"
+
+/* Below this max-channel |T|, Russian roulette (weight-preserving). */
+#define REFERENCE_RR 1e-3
+
+typedef struct tracker {
+    const dc_context *ctx;
+    const dc_estimate_options *opt; /* NULL for shadow rays */
+    dc_segments *seg;
+    const dc_ray_unit *ray;
+    double T[3];
+    float radiance[3];
+    uint32_t index;
+    dc_status status;
+    int dead;
+} tracker;
+
+/* Russian roulette on the running ratio-tracking weight; 1 if killed. */
+static int roulette(tracker *k)
+{
+    double m = fmax(fabs(k->T[0]), fmax(fabs(k->T[1]), fabs(k->T[2])));
+    if (m >= REFERENCE_RR) return 0;
+    double q = m / REFERENCE_RR;
+    if (dc_random_uniform(k->ray->seed, DC_STREAM_ROULETTE, k->index) >= q) {
+        k->dead = 1;
+        k->T[0] = k->T[1] = k->T[2] = 0.0;
+        return 1;
+    }
+    for (int c = 0; c < 3; ++c) k->T[c] /= q;
+    return 0;
+}
+
+static int track_points(void *user, const dc_batch *b, uint32_t n)
+{
+    tracker *k = (tracker *)user;
+    for (uint32_t i = 0; i < n; ++i, ++k->index) {
+        const double inv = 1.0 / b->majorant[i];
+        if (k->opt) {
+            float w[3];
+            int scatters = 0;
+            for (int c = 0; c < 3; ++c) {
+                k->radiance[c] += (float)(k->T[c] * b->le[c][i] * inv);
+                w[c] = (float)(k->T[c] * b->ss[c][i] * inv);
+                scatters |= b->ss[c][i] > 0.0f;
+            }
+            if (scatters && k->opt->light) {
+                dc_status st = dc_light_point(k->ctx, k->opt, k->seg, k->ray, b->t[i], b->g[i], w, k->index, 1,
+                                              k->radiance);
+                if (st != DC_OK) {
+                    k->status = st;
+                    return 1;
+                }
+            }
+        }
+        for (int c = 0; c < 3; ++c) k->T[c] *= 1.0 - ((double)b->ss[c][i] + b->sa[c][i]) * inv;
+        if (roulette(k)) return 1;
+    }
+    return 0;
+}
+
+dc_status dc_shadow_track(const dc_context *ctx, const dc_ray_unit *ray, const dc_march_options *opt,
+                          dc_segments *seg, float out[3])
+{
+    tracker k = {ctx, NULL, seg, ray, {1, 1, 1}, {0, 0, 0}, 0, DC_OK, 0};
+    seg->stats.shadow_rays++;
+    dc_walk w = {ctx, seg, ray, opt, DC_SHADOW_BATCH, 1, 1, track_points, &k, 0.0f};
+    dc_status st = dc_walk_ray(&w);
+    for (int c = 0; c < 3; ++c) out[c] = (float)k.T[c];
+    return st;
+}
+
+dc_status dc_estimate_reference(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
+                                dc_segments *seg, dc_estimate_result *out)
+{
+    tracker k = {ctx, opt, seg, ray, {1, 1, 1}, {0, 0, 0}, 0, DC_OK, 0};
+    seg->stats.rays++;
+    dc_walk w = {ctx, seg, ray, &opt->march, DC_BATCH, 0, 1, track_points, &k, 0.0f};
+    dc_status st = dc_walk_ray(&w);
+    if (st == DC_OK) st = k.status;
+    for (int c = 0; c < 3; ++c) {
+        out->radiance[c] = k.radiance[c];
+        out->transmittance[c] = (float)k.T[c];
+    }
+    return st;
+}

@@ -1,0 +1,324 @@
+/*
+ * segments.c - the per-thread record of a march: piecewise-homogeneous
+ * segments with running optical depth, and everything computed from it in
+ * closed form: transmittance, emission, and the distance pdf proportional
+ * to the channel average of sigma_s(t) T(t).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "dc_internal.h"
+
+/*==== Life cycle, errors, stats ============================================*/
+
+dc_status dc_segments_create(const dc_context *ctx, dc_segments **out)
+{
+    if (out) *out = NULL;
+    if (!ctx || !out) return DC_ERROR_INVALID_ARGUMENT;
+    dc_segments *seg = (dc_segments *)dc_calloc(ctx, sizeof *seg);
+    if (!seg) return DC_ERROR_OUT_OF_MEMORY;
+    seg->ctx = ctx;
+    *out = seg;
+    return DC_OK;
+}
+
+void dc_segments_destroy(dc_segments *seg)
+{
+    if (!seg) return;
+    const dc_context *ctx = seg->ctx;
+    dc_walk_scratch_free(ctx, &seg->camera);
+    dc_walk_scratch_free(ctx, &seg->shadow);
+    dc_free(ctx, seg->seg);
+    dc_free(ctx, seg->cdf);
+    dc_free(ctx, seg);
+}
+
+dc_status dc_segments_fail(dc_segments *seg, dc_status status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(seg->message, sizeof seg->message, fmt, ap);
+    va_end(ap);
+    if (seg->ctx->error_fn) seg->ctx->error_fn(seg->ctx->error_user, status, seg->message);
+    return status;
+}
+
+const char *dc_segments_last_error_message(const dc_segments *seg) { return seg ? seg->message : ""; }
+
+void dc_segments_stats(const dc_segments *seg, dc_stats *out)
+{
+    if (!seg || !out) return;
+    *out = seg->stats;
+}
+
+void dc_segments_reset_stats(dc_segments *seg)
+{
+    if (seg) memset(&seg->stats, 0, sizeof seg->stats);
+}
+
+/*==== Recording ============================================================*/
+
+typedef struct recorder {
+    dc_segments *seg;
+    double tau[3];
+    double mass;
+    dc_status status;
+} recorder;
+
+static dc_status reserve(dc_segments *seg, uint32_t need)
+{
+    if (need <= seg->cap) return DC_OK;
+    uint32_t cap = seg->cap;
+    void *s = seg->seg;
+    dc_status st = dc_grow(seg->ctx, &s, &cap, need, sizeof(dc_segment));
+    if (st != DC_OK) return st;
+    seg->seg = (dc_segment *)s;
+    uint32_t cap2 = seg->cap;
+    void *c = seg->cdf;
+    st = dc_grow(seg->ctx, &c, &cap2, need, sizeof(double));
+    seg->cdf = (double *)c;
+    if (st != DC_OK) return st; /* seg->seg grew; cap stays the smaller one */
+    seg->cap = cap;
+    return DC_OK;
+}
+
+static int record_steps(void *user, const dc_batch *b, uint32_t n)
+{
+    recorder *r = (recorder *)user;
+    dc_segments *seg = r->seg;
+    if (reserve(seg, seg->count + n) != DC_OK) {
+        r->status = DC_ERROR_OUT_OF_MEMORY;
+        return 1;
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+        float ss[3] = {b->ss[0][i], b->ss[1][i], b->ss[2][i]};
+        float sa[3] = {b->sa[0][i], b->sa[1][i], b->sa[2][i]};
+        float le[3] = {b->le[0][i], b->le[1][i], b->le[2][i]};
+        /* Empty steps are gaps, not segments. */
+        if (ss[0] + ss[1] + ss[2] + sa[0] + sa[1] + sa[2] + le[0] + le[1] + le[2] == 0.0f) continue;
+        dc_segment *s = &seg->seg[seg->count];
+        const float len = b->t1[i] - b->t0[i];
+        s->t0 = b->t0[i];
+        s->t1 = b->t1[i];
+        s->g = b->g[i];
+        double m = 0.0;
+        for (int c = 0; c < 3; ++c) {
+            s->sigma_s[c] = ss[c];
+            s->sigma_a[c] = sa[c];
+            s->emission[c] = le[c];
+            s->tau0[c] = (float)r->tau[c];
+            const float od = (ss[c] + sa[c]) * len;
+            /* Scatter mass: integral of sigma_s T over the segment. */
+            m += (double)ss[c] * exp(-r->tau[c]) * len * dc_one_minus_exp_over(od);
+            r->tau[c] += od;
+        }
+        r->mass += m / 3.0;
+        seg->cdf[seg->count] = r->mass;
+        seg->count++;
+    }
+    return 0;
+}
+
+dc_status dc_march_unit(const dc_context *ctx, const dc_ray_unit *r, const dc_march_options *opt, dc_segments *seg)
+{
+    seg->count = 0;
+    seg->stats.rays++;
+    recorder rec = {seg, {0, 0, 0}, 0.0, DC_OK};
+    dc_walk w = {ctx, seg, r, opt, DC_BATCH, 0, 0, record_steps, &rec, 0.0f};
+    dc_status st = dc_walk_ray(&w);
+    if (st == DC_OK && rec.status != DC_OK)
+        st = dc_segments_fail(seg, rec.status, "dc_march: out of memory recording segments");
+    if (st != DC_OK) {
+        seg->count = 0;
+        return st;
+    }
+    seg->tmin = r->tmin;
+    seg->tmax = isfinite(r->tmax) ? r->tmax : (w.tend > r->tmin ? w.tend : r->tmin);
+    return DC_OK;
+}
+
+dc_status dc_march(const dc_context *ctx, const dc_ray *ray, const dc_march_options *opt, dc_segments *seg)
+{
+    if (!seg) return DC_ERROR_INVALID_ARGUMENT;
+    seg->count = 0;
+    seg->tmin = seg->tmax = 0.0f;
+    if (!ctx || !ray)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_march: %s is NULL", ctx ? "ray" : "ctx");
+    if (ctx != seg->ctx)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT,
+                                "dc_march: the segments buffer belongs to another context");
+    if (!ctx->committed)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_OPERATION,
+                                "dc_march: context is not committed (call dc_context_commit first)");
+    dc_march_options defaults;
+    if (!opt) {
+        dc_march_options_init(&defaults);
+        opt = &defaults;
+    }
+    dc_status st = dc_march_options_check(seg, opt, "dc_march");
+    if (st != DC_OK) return st;
+    dc_ray_unit r;
+    if ((st = dc_ray_normalize(seg, ray, &r)) != DC_OK) return st;
+    return dc_march_unit(ctx, &r, opt, seg);
+}
+
+/*==== Queries ==============================================================*/
+
+uint32_t dc_segments_count(const dc_segments *seg) { return seg ? seg->count : 0; }
+
+dc_status dc_segments_get(const dc_segments *seg, uint32_t i, dc_segment *out)
+{
+    if (!seg || !out || i >= seg->count) return DC_ERROR_INVALID_ARGUMENT;
+    *out = seg->seg[i];
+    return DC_OK;
+}
+
+void dc_segments_range(const dc_segments *seg, float *tmin, float *tmax)
+{
+    if (tmin) *tmin = seg ? seg->tmin : 0.0f;
+    if (tmax) *tmax = seg ? seg->tmax : 0.0f;
+}
+
+/* Index of the last segment with t0 <= t, or -1. */
+static int32_t find_segment(const dc_segments *seg, float t)
+{
+    int32_t lo = 0, hi = (int32_t)seg->count - 1, ans = -1;
+    while (lo <= hi) {
+        int32_t mid = lo + (hi - lo) / 2;
+        if (seg->seg[mid].t0 <= t) {
+            ans = mid;
+            lo = mid + 1;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    return ans;
+}
+
+void dc_segments_optical_depth(const dc_segments *seg, float t, float out[3])
+{
+    out[0] = out[1] = out[2] = 0.0f;
+    if (!seg) return;
+    int32_t i = find_segment(seg, t);
+    if (i < 0) return;
+    const dc_segment *s = &seg->seg[i];
+    float d = (t < s->t1 ? t : s->t1) - s->t0;
+    for (int c = 0; c < 3; ++c) out[c] = s->tau0[c] + (s->sigma_s[c] + s->sigma_a[c]) * d;
+}
+
+void dc_segments_transmittance(const dc_segments *seg, float t, float out[3])
+{
+    dc_segments_optical_depth(seg, t, out);
+    for (int c = 0; c < 3; ++c) out[c] = expf(-out[c]);
+}
+
+void dc_segments_emission(const dc_segments *seg, float out[3])
+{
+    double acc[3] = {0, 0, 0};
+    for (uint32_t i = 0; seg && i < seg->count; ++i) {
+        const dc_segment *s = &seg->seg[i];
+        float len = s->t1 - s->t0;
+        for (int c = 0; c < 3; ++c) {
+            if (s->emission[c] == 0.0f) continue;
+            float od = (s->sigma_s[c] + s->sigma_a[c]) * len;
+            acc[c] += (double)s->emission[c] * exp(-(double)s->tau0[c]) * len * dc_one_minus_exp_over(od);
+        }
+    }
+    for (int c = 0; c < 3; ++c) out[c] = (float)acc[c];
+}
+
+float dc_segments_scatter_probability(const dc_segments *seg)
+{
+    return seg && seg->count ? (float)seg->cdf[seg->count - 1] : 0.0f;
+}
+
+/* Unnormalised density at t inside segment s: mean_c sigma_s,c T_c(t). */
+static float scatter_density(const dc_segment *s, float t, float T[3])
+{
+    float f = 0.0f, d = t - s->t0;
+    for (int c = 0; c < 3; ++c) {
+        T[c] = expf(-(s->tau0[c] + (s->sigma_s[c] + s->sigma_a[c]) * d));
+        f += s->sigma_s[c] * T[c];
+    }
+    return f * (1.0f / 3.0f);
+}
+
+float dc_segments_pdf(const dc_segments *seg, float t)
+{
+    float total = dc_segments_scatter_probability(seg);
+    if (!(total > 0.0f)) return 0.0f;
+    int32_t i = find_segment(seg, t);
+    if (i < 0 || t > seg->seg[i].t1) return 0.0f;
+    float T[3];
+    return scatter_density(&seg->seg[i], t, T) / total;
+}
+
+dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distance_sample *out)
+{
+    if (!seg || !out) return DC_ERROR_INVALID_ARGUMENT;
+    if (!(u >= 0.0f && u < 1.0f))
+        return dc_segments_fail((dc_segments *)seg, DC_ERROR_INVALID_ARGUMENT,
+                                "dc_segments_sample_distance: u = %g is outside [0, 1)", (double)u);
+    const double total = seg->count ? seg->cdf[seg->count - 1] : 0.0;
+    if (!(total > 0.0))
+        return dc_segments_fail((dc_segments *)seg, DC_ERROR_INVALID_OPERATION,
+                                "dc_segments_sample_distance: nothing along the ray scatters");
+    /* Discrete choice of the segment by its share of the scatter mass. */
+    const double target = u * total;
+    uint32_t lo = 0, hi = seg->count - 1;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (seg->cdf[mid] > target) hi = mid;
+        else lo = mid + 1;
+    }
+    const dc_segment *s = &seg->seg[lo];
+    const double before = lo ? seg->cdf[lo - 1] : 0.0;
+    const double mass = seg->cdf[lo] - before;
+    double v = mass > 0.0 ? (target - before) / mass : 0.5; /* in [0, 1) */
+    if (v < 0.0) v = 0.0;
+    if (v >= 1.0) v = 0.99999994;
+
+    /* Inside the segment the density is a mixture over channels of
+     * sigma_s,c T_c(t0) exp(-sigma_t,c (t - t0)): choose the channel by its
+     * mass, then invert its truncated exponential. Reusing the remainder of
+     * v keeps the map monotone within each channel's share. */
+    const float len = s->t1 - s->t0;
+    double w[3], wsum = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        w[c] = (double)s->sigma_s[c] * exp(-(double)s->tau0[c]) * len *
+               dc_one_minus_exp_over((s->sigma_s[c] + s->sigma_a[c]) * len);
+        wsum += w[c];
+    }
+    double x = v * wsum, acc = 0.0;
+    int ch = 0;
+    while (ch < 2 && (w[ch] <= 0.0 || x >= acc + w[ch])) {
+        acc += w[ch];
+        ++ch;
+    }
+    double r = w[ch] > 0.0 ? (x - acc) / w[ch] : 0.5;
+    if (r < 0.0) r = 0.0;
+    if (r >= 1.0) r = 0.99999994;
+    const double st = (double)s->sigma_s[ch] + s->sigma_a[ch];
+    double d;
+    if (st * len < 1e-6) d = r * len;
+    else d = -log1p(-r * -expm1(-st * len)) / st;
+    float t = s->t0 + (float)d;
+    if (t >= s->t1) t = s->t1 - (s->t1 - s->t0) * 1e-6f;
+    if (t < s->t0) t = s->t0;
+
+    float T[3];
+    float f = scatter_density(s, t, T);
+    out->t = t;
+    out->pdf = (float)(f / total);
+    out->segment = lo;
+    out->g = s->g;
+    for (int c = 0; c < 3; ++c) {
+        out->transmittance[c] = T[c];
+        out->sigma_s[c] = s->sigma_s[c];
+        out->sigma_a[c] = s->sigma_a[c];
+        out->emission[c] = s->emission[c];
+        out->weight[c] = out->pdf > 0.0f ? s->sigma_s[c] * T[c] / out->pdf : 0.0f;
+    }
+    return DC_OK;
+}

@@ -1,0 +1,79 @@
+/*
+ * transmittance.c - shadow rays by classic ray marching: the same step
+ * placement as dc_march, nothing recorded, and Russian roulette once the
+ * transmittance falls below a threshold, which keeps the estimate unbiased
+ * with respect to the piecewise-constant model while ending dense rays early.
+ */
+#include <math.h>
+
+#include "dc_internal.h"
+
+typedef struct shadow_state {
+    double tau[3];
+    double shift;     /* -log of the roulette weight */
+    double log_thr;   /* -log(rr_threshold), or INFINITY */
+    uint64_t seed;
+    uint32_t step;
+    int dead;
+} shadow_state;
+
+static int shadow_steps(void *user, const dc_batch *b, uint32_t n)
+{
+    shadow_state *s = (shadow_state *)user;
+    for (uint32_t i = 0; i < n; ++i) {
+        const double len = (double)b->t1[i] - b->t0[i];
+        for (int c = 0; c < 3; ++c) s->tau[c] += ((double)b->ss[c][i] + b->sa[c][i]) * len;
+        const double tmin = fmin(s->tau[0], fmin(s->tau[1], s->tau[2])) + s->shift;
+        s->step++;
+        if (tmin > s->log_thr) {
+            /* Survive with probability q = T_max / threshold; weight by 1/q. */
+            const double log_q = s->log_thr - tmin; /* < 0 */
+            const float u = dc_random_uniform(s->seed, DC_STREAM_ROULETTE, s->step);
+            if ((double)u >= exp(log_q)) {
+                s->dead = 1;
+                return 1;
+            }
+            s->shift += log_q;
+        }
+    }
+    return 0;
+}
+
+/* The shadow march without argument checks, for the estimators. */
+dc_status dc_shadow_march(const dc_context *ctx, const dc_ray_unit *r, const dc_march_options *opt,
+                          dc_segments *seg, float out[3])
+{
+    shadow_state s = {{0, 0, 0}, 0.0, opt->rr_threshold > 0.0f ? -log((double)opt->rr_threshold) : INFINITY,
+                      r->seed, 0, 0};
+    seg->stats.shadow_rays++;
+    dc_walk w = {ctx, seg, r, opt, DC_SHADOW_BATCH, 1, 0, shadow_steps, &s, 0.0f};
+    dc_status st = dc_walk_ray(&w);
+    for (int c = 0; c < 3; ++c) out[c] = s.dead ? 0.0f : (float)exp(-(s.tau[c] + s.shift));
+    return st;
+}
+
+dc_status dc_transmittance(const dc_context *ctx, const dc_ray *ray, const dc_march_options *opt,
+                           dc_segments *seg, float out[3])
+{
+    if (!seg) return DC_ERROR_INVALID_ARGUMENT;
+    if (!ctx || !ray || !out)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_transmittance: %s is NULL",
+                                !ctx ? "ctx" : !ray ? "ray" : "out");
+    out[0] = out[1] = out[2] = 1.0f;
+    if (ctx != seg->ctx)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT,
+                                "dc_transmittance: the segments buffer belongs to another context");
+    if (!ctx->committed)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_OPERATION,
+                                "dc_transmittance: context is not committed (call dc_context_commit first)");
+    dc_march_options defaults;
+    if (!opt) {
+        dc_march_options_init(&defaults);
+        opt = &defaults;
+    }
+    dc_status st = dc_march_options_check(seg, opt, "dc_transmittance");
+    if (st != DC_OK) return st;
+    dc_ray_unit r;
+    if ((st = dc_ray_normalize(seg, ray, &r)) != DC_OK) return st;
+    return dc_shadow_march(ctx, &r, opt, seg, out);
+}
