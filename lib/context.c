@@ -132,11 +132,17 @@ void dc_context_set_error_callback(dc_context *ctx, dc_error_fn fn, void *user)
 
 /*==== Host services offered to plugins =====================================*/
 
-/* A shader's log at DC_LOG_ERROR becomes part of the context's next message. */
+/* Before commit (plugin entry, init), a shader's log at DC_LOG_ERROR becomes
+ * part of the context's next message. After commit the context is shared
+ * read-only between threads, so messages only go to stderr. */
 static void host_log(const dc_host *host, dc_log_level level, const char *message)
 {
     dc_context *ctx = (dc_context *)host->host_data;
     if (!message) return;
+    if (ctx->committed) {
+        if (level >= DC_LOG_WARNING) fprintf(stderr, "decoupled: shader: %s\n", message);
+        return;
+    }
     if (level >= DC_LOG_ERROR) {
         snprintf(ctx->shader_message, sizeof ctx->shader_message, "%s", message);
     } else if (level >= DC_LOG_WARNING) {
