@@ -222,6 +222,8 @@ static void volume_release(dc_context *ctx, dc_volume *v)
     if (v->initialized && v->shader->release) v->shader->release(v->instance);
     v->initialized = 0;
     v->instance = NULL;
+    if (v->has_lock) pthread_mutex_destroy(&v->lock);
+    v->has_lock = 0;
     (void)ctx;
 }
 
@@ -571,6 +573,14 @@ dc_status dc_context_commit(dc_context *ctx)
                                    sh->name, v->name, reason);
         }
         v->initialized = 1;
+        if ((sh->flags & DC_SHADER_THREAD_UNSAFE) && !v->has_lock) {
+            if (pthread_mutex_init(&v->lock, NULL) != 0) {
+                release_all(ctx);
+                return dc_context_fail(ctx, DC_ERROR_OUT_OF_MEMORY, "dc_context_commit: cannot create a lock for %s",
+                                       v->name);
+            }
+            v->has_lock = 1;
+        }
         ctx->shader_message[0] = '\0';
         dc_bounds_args ba = {DC_ABI_HEADER(dc_bounds_args), v->instance, v->lower, v->upper};
         st = sh->bounds(&ba);

@@ -5,7 +5,8 @@
 #ifndef DC_INTERNAL_H
 #define DC_INTERNAL_H
 
-#include <stdarg.h> /* va_list */
+#include <pthread.h> /* pthread_mutex_t for DC_SHADER_THREAD_UNSAFE shaders */
+#include <stdarg.h>  /* va_list */
 #include <stddef.h>
 #include <stdint.h>
 
@@ -72,6 +73,9 @@ struct dc_volume {
     int initialized;
     float lower[3], upper[3];   /* object-space bounds */
     float wlower[3], wupper[3]; /* world-space bounds of the box */
+    /* Shaders flagged DC_SHADER_THREAD_UNSAFE: every callback under it. */
+    pthread_mutex_t lock;
+    int has_lock;
 };
 
 struct dc_context {

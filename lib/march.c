@@ -157,13 +157,16 @@ static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, fl
         float t0 = ray->tmin, t1 = ray->tmax;
         if (!ray_box(iv->org, iv->dir, v->lower, v->upper, &t0, &t1)) continue;
         dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), v->instance, iv->org, iv->dir, t0, t1};
+        iv->majorant = 0.0f;
+        dc_volume *locked = v->has_lock ? (dc_volume *)v : NULL;
+        if (locked) pthread_mutex_lock(&locked->lock);
         uint32_t samples = v->shader->samples(&a);
+        if (v->shader->majorant && v->shader->majorant(&a, &iv->majorant) != DC_OK) iv->majorant = INFINITY;
+        if (locked) pthread_mutex_unlock(&locked->lock);
         if (samples < 1) samples = 1;
         iv->t0 = t0;
         iv->t1 = t1;
         iv->step = (t1 - t0) / ((float)samples * rate);
-        iv->majorant = 0.0f;
-        if (v->shader->majorant && v->shader->majorant(&a, &iv->majorant) != DC_OK) iv->majorant = INFINITY;
         iv->volume = v;
         ++n;
     }
@@ -233,7 +236,14 @@ static void eval_volume(const dc_interval *iv, dc_batch *b, uint32_t n, float ti
     memset(g, 0, n * sizeof(float));
     dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), iv->volume->instance, n, b->px, b->py, b->pz, b->t,
                       iv->dir, time, {{ss[0], ss[1], ss[2]}, {sa[0], sa[1], sa[2]}, {le[0], le[1], le[2]}, g}};
-    iv->volume->shader->eval(&a);
+    if (iv->volume->has_lock) {
+        dc_volume *v = (dc_volume *)iv->volume;
+        pthread_mutex_lock(&v->lock);
+        v->shader->eval(&a);
+        pthread_mutex_unlock(&v->lock);
+    } else {
+        iv->volume->shader->eval(&a);
+    }
 }
 
 /* Evaluate every active volume and leave the summed closure in b->ss etc.
