@@ -1,0 +1,49 @@
+/*
+ * image_io.h - image output of dcrender: OpenEXR files, the OpenColorIO
+ * display transform of the preview, PNG files.
+ *
+ * A C interface over C++ libraries (OpenEXR, OpenColorIO) plus libpng, so
+ * the renderer stays C99. Every function returns 0 on success, or -1 with a
+ * message naming the file (or the OCIO config) written to err.
+ */
+#ifndef DCRENDER_IMAGE_IO_H
+#define DCRENDER_IMAGE_IO_H
+
+#include <stddef.h> /* size_t */
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A rectangle of float RGBA pixels inside a larger frame: the pixels of
+ * columns [x0, x0 + width) and rows [y0, y0 + height) of a frame of
+ * frame_width x frame_height, stored row by row from the top, 4 floats
+ * per pixel. A full-frame image has x0 = y0 = 0. */
+typedef struct image_rgba {
+    int frame_width, frame_height;
+    int x0, y0, width, height;
+    const float *pixels;
+} image_rgba;
+
+/*! image_write_exr() : write img as a scanline OpenEXR file with float
+ *  channels R, G, B, A (ZIP compressed). The display window is the frame, the
+ *  data window the rectangle, so crops of one frame assemble into it. */
+int image_write_exr(const char *path, const image_rgba *img, char *err, size_t err_size);
+
+/*! image_display_srgb() : turn the rectangle's RGB (scene-linear, times
+ *  2^exposure) into 8-bit display code values, 3 bytes per pixel, through the
+ *  default display and view of the OpenColorIO config at config_path, from
+ *  the config's scene_linear role. Alpha is ignored. */
+int image_display_srgb(const char *config_path, float exposure, const image_rgba *img,
+                       unsigned char *rgb8, char *err, size_t err_size);
+
+/*! image_write_png() : write 8-bit RGB pixels (3 bytes per pixel, rows from
+ *  the top) as a PNG file tagged sRGB. */
+int image_write_png(const char *path, const unsigned char *rgb8, int width, int height,
+                    char *err, size_t err_size);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DCRENDER_IMAGE_IO_H */

@@ -1,0 +1,377 @@
+/*
+ * main.c - dcrender: render a JSON scene with the decoupled library into an
+ * OpenEXR image (and optionally a PNG preview through OpenColorIO).
+ *
+ *   dcrender SCENE.json -o OUT.exr [--png OUT.png] [-t N] [--exposure E]
+ *            [--spp N] [--seed N] [--crop X0,Y0,X1,Y1] [--ocio CONFIG]
+ *            [--plugin-path DIRS] [-q]
+ *
+ * Outputs are written to temporary files beside their destination and
+ * renamed into place, so a failed or interrupted run leaves no image at all.
+ */
+#include <errno.h>    /* errno */
+#include <getopt.h>   /* getopt_long */
+#include <limits.h>   /* INT_MAX */
+#include <math.h>     /* isfinite */
+#include <signal.h>   /* sigaction */
+#include <stdio.h>    /* fprintf */
+#include <stdlib.h>   /* strtol, malloc, getenv */
+#include <string.h>   /* strrchr, strcmp */
+#include <sys/stat.h> /* fchmod, umask */
+#include <unistd.h>   /* isatty, access, sysconf, close */
+
+#include "decoupled.h"
+#include "image_io.h"
+#include "render.h"
+#include "scene.h"
+
+#ifndef DCRENDER_OCIO_CONFIG
+#define DCRENDER_OCIO_CONFIG "config/ocio/config.ocio"
+#endif
+
+enum { EXIT_USAGE = 2, EXIT_INTERRUPTED = 130 };
+
+typedef struct cli {
+    const char *scene_path;
+    const char *exr_path;
+    const char *png_path;
+    const char *ocio_path;
+    const char *plugin_path;
+    float exposure;
+    int threads;
+    int spp;            /* 0: from the scene */
+    long long seed;     /* < 0: from the scene */
+    int has_crop;
+    int crop[4];
+    int quiet;
+} cli;
+
+static void print_usage(FILE *out)
+{
+    fprintf(out,
+            "usage: dcrender SCENE.json -o OUT.exr [options]\n"
+            "Render a scene of volumes, surfaces and lights with decoupled ray marching.\n"
+            "\n"
+            "  -o, --output FILE       OpenEXR image to write (float R, G, B, A)\n"
+            "      --png FILE          also write an 8-bit sRGB preview through OpenColorIO\n"
+            "      --exposure STOPS    scale the preview by 2^STOPS (default 0)\n"
+            "      --ocio FILE         OpenColorIO config of the preview (default: $OCIO,\n"
+            "                          else the config shipped with dcrender)\n"
+            "  -t, --threads N         render threads (default: all cores)\n"
+            "      --spp N             samples per pixel (overrides film.samples)\n"
+            "      --seed N            random seed (overrides film.seed)\n"
+            "      --crop X0,Y0,X1,Y1  render only pixels [X0, X1) x [Y0, Y1) of the film\n"
+            "      --plugin-path DIRS  colon-separated folders searched for shader plugins\n"
+            "                          (before $DC_PLUGIN_PATH)\n"
+            "  -q, --quiet             no progress bar and no statistics line\n"
+            "  -h, --help              show this help\n"
+            "\n"
+            "The scene format is described in docs/SCENE.md. Exit status: 0 on success,\n"
+            "1 for a bad scene or a failed render or write, 2 for bad options, 130 when\n"
+            "interrupted; no output file is left behind on failure.\n");
+}
+
+static int parse_int(const char *text, const char *option, long long lo, long long hi,
+                     long long *out)
+{
+    char *end;
+    errno = 0;
+    long long v = strtoll(text, &end, 10);
+    if (errno || end == text || *end != '\0' || v < lo || v > hi) {
+        fprintf(stderr, "dcrender: %s: '%s' is not an integer in [%lld, %lld]\n", option, text,
+                lo, hi);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int parse_crop(const char *text, int crop[4])
+{
+    char *end;
+    const char *p = text;
+    for (int i = 0; i < 4; ++i) {
+        errno = 0;
+        long v = strtol(p, &end, 10);
+        if (errno || end == p || v < 0 || v > INT_MAX || (i < 3 ? *end != ',' : *end != '\0')) {
+            fprintf(stderr, "dcrender: --crop: '%s' is not X0,Y0,X1,Y1 (four non-negative "
+                            "integers)\n", text);
+            return -1;
+        }
+        crop[i] = (int)v;
+        p = end + 1;
+    }
+    return 0;
+}
+
+static int parse_cli(int argc, char **argv, cli *c)
+{
+    enum { OPT_PNG = 256, OPT_EXPOSURE, OPT_OCIO, OPT_SPP, OPT_SEED, OPT_CROP, OPT_PLUGIN_PATH };
+    static const struct option options[] = {
+        {"output", required_argument, NULL, 'o'},
+        {"png", required_argument, NULL, OPT_PNG},
+        {"exposure", required_argument, NULL, OPT_EXPOSURE},
+        {"ocio", required_argument, NULL, OPT_OCIO},
+        {"threads", required_argument, NULL, 't'},
+        {"spp", required_argument, NULL, OPT_SPP},
+        {"seed", required_argument, NULL, OPT_SEED},
+        {"crop", required_argument, NULL, OPT_CROP},
+        {"plugin-path", required_argument, NULL, OPT_PLUGIN_PATH},
+        {"quiet", no_argument, NULL, 'q'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    memset(c, 0, sizeof *c);
+    c->seed = -1;
+    long long v;
+    int ch;
+    opterr = 0;
+    while ((ch = getopt_long(argc, argv, ":o:t:qh", options, NULL)) != -1) {
+        switch (ch) {
+        case 'o': c->exr_path = optarg; break;
+        case OPT_PNG: c->png_path = optarg; break;
+        case OPT_OCIO: c->ocio_path = optarg; break;
+        case OPT_PLUGIN_PATH: c->plugin_path = optarg; break;
+        case OPT_EXPOSURE: {
+            char *end;
+            errno = 0;
+            float e = strtof(optarg, &end);
+            if (errno || end == optarg || *end != '\0' || !isfinite(e) || e < -64.0f || e > 64.0f) {
+                fprintf(stderr, "dcrender: --exposure: '%s' is not a number in [-64, 64]\n", optarg);
+                return -1;
+            }
+            c->exposure = e;
+            break;
+        }
+        case 't':
+            if (parse_int(optarg, "--threads", 1, 1024, &v)) return -1;
+            c->threads = (int)v;
+            break;
+        case OPT_SPP:
+            if (parse_int(optarg, "--spp", 1, 1 << 20, &v)) return -1;
+            c->spp = (int)v;
+            break;
+        case OPT_SEED:
+            if (parse_int(optarg, "--seed", 0, (long long)INT64_MAX, &v)) return -1;
+            c->seed = v;
+            break;
+        case OPT_CROP:
+            if (parse_crop(optarg, c->crop)) return -1;
+            c->has_crop = 1;
+            break;
+        case 'q': c->quiet = 1; break;
+        case 'h': print_usage(stdout); exit(0);
+        case ':':
+            fprintf(stderr, "dcrender: option '%s' needs a value\n", argv[optind - 1]);
+            return -1;
+        default:
+            fprintf(stderr, "dcrender: unknown option '%s' (see dcrender --help)\n",
+                    argv[optind - 1]);
+            return -1;
+        }
+    }
+    if (optind != argc - 1) {
+        fprintf(stderr, optind >= argc ? "dcrender: no scene file given (see dcrender --help)\n"
+                                       : "dcrender: exactly one scene file expected\n");
+        return -1;
+    }
+    c->scene_path = argv[optind];
+    if (!c->exr_path) {
+        fprintf(stderr, "dcrender: no output given: -o OUT.exr is required\n");
+        return -1;
+    }
+    if (c->png_path && strcmp(c->png_path, c->exr_path) == 0) {
+        fprintf(stderr, "dcrender: --png and -o name the same file '%s'\n", c->exr_path);
+        return -1;
+    }
+    if (!c->ocio_path) c->ocio_path = getenv("OCIO");
+    if (!c->ocio_path || !c->ocio_path[0]) c->ocio_path = DCRENDER_OCIO_CONFIG;
+    if (c->threads == 0) {
+        long cores = sysconf(_SC_NPROCESSORS_ONLN);
+        c->threads = cores > 0 ? (int)(cores < 1024 ? cores : 1024) : 1;
+    }
+    return 0;
+}
+
+/* Fail early, before rendering, if an output's folder cannot be written. */
+static int check_writable(const char *path)
+{
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    if (!slash) snprintf(dir, sizeof dir, ".");
+    else if (slash == path) snprintf(dir, sizeof dir, "/");
+    else snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    if (access(dir, W_OK) != 0) {
+        fprintf(stderr, "dcrender: cannot write '%s': folder '%s': %s\n", path, dir,
+                strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+/* A fresh temporary file beside path (same folder, so rename() is atomic),
+ * with the permissions a newly created file would get. */
+static int make_temp_beside(const char *path, char *tmp, size_t size)
+{
+    const char *slash = strrchr(path, '/');
+    int n = slash ? snprintf(tmp, size, "%.*s/.%s.XXXXXX", (int)(slash - path), path, slash + 1)
+                  : snprintf(tmp, size, ".%s.XXXXXX", path);
+    if (n < 0 || (size_t)n >= size) {
+        fprintf(stderr, "dcrender: output path '%s' is too long\n", path);
+        return -1;
+    }
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        fprintf(stderr, "dcrender: cannot create a temporary file beside '%s': %s\n", path,
+                strerror(errno));
+        return -1;
+    }
+    mode_t mask = umask(0);
+    umask(mask);
+    if (fchmod(fd, 0666 & ~mask) != 0) { /* mkstemp makes 0600 */
+        fprintf(stderr, "dcrender: cannot set the mode of '%s': %s\n", tmp, strerror(errno));
+        close(fd);
+        unlink(tmp);
+        return -1;
+    }
+    close(fd);
+    return 0;
+}
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    render_cancel();
+}
+
+static void install_signal_handlers(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+static void print_stats(const render_stats *st)
+{
+    double rays = (double)st->camera_rays;
+    fprintf(stderr,
+            "dcrender: %.2f s wall, %d threads, %llu camera rays (%.0f rays/s), "
+            "%.1f shader points/ray, %.1f shadow points/ray, %llu sanitized\n",
+            st->seconds, st->threads, (unsigned long long)st->camera_rays,
+            st->seconds > 0.0 ? rays / st->seconds : 0.0,
+            (double)st->totals.shader_points / rays, (double)st->totals.shadow_points / rays,
+            (unsigned long long)st->totals.sanitized);
+}
+
+/* Write the outputs to temporaries, then rename them all into place. */
+static int write_outputs(const cli *c, const scene *sc, const float *rgba)
+{
+    const film *f = &sc->film;
+    image_rgba img = {f->width, f->height, f->crop[0], f->crop[1], f->crop[2] - f->crop[0],
+                      f->crop[3] - f->crop[1], rgba};
+    char exr_tmp[4096], png_tmp[4096] = "";
+    char err[3 * 4096]; /* room for two paths and a reason */
+    if (make_temp_beside(c->exr_path, exr_tmp, sizeof exr_tmp)) return -1;
+    if (image_write_exr(exr_tmp, &img, err, sizeof err)) goto fail;
+    if (c->png_path) {
+        size_t n = (size_t)img.width * (size_t)img.height * 3u;
+        unsigned char *rgb8 = malloc(n ? n : 1);
+        if (!rgb8) {
+            snprintf(err, sizeof err, "out of memory for the preview");
+            goto fail;
+        }
+        if (image_display_srgb(c->ocio_path, c->exposure, &img, rgb8, err, sizeof err)) {
+            free(rgb8);
+            goto fail;
+        }
+        if (make_temp_beside(c->png_path, png_tmp, sizeof png_tmp)) {
+            free(rgb8);
+            unlink(exr_tmp);
+            return -1;
+        }
+        int rc = image_write_png(png_tmp, rgb8, img.width, img.height, err, sizeof err);
+        free(rgb8);
+        if (rc) goto fail;
+    }
+    if (rename(exr_tmp, c->exr_path) != 0) {
+        snprintf(err, sizeof err, "cannot rename '%s' to '%s': %s", exr_tmp, c->exr_path,
+                 strerror(errno));
+        goto fail;
+    }
+    if (png_tmp[0] && rename(png_tmp, c->png_path) != 0) {
+        snprintf(err, sizeof err, "cannot rename '%s' to '%s': %s", png_tmp, c->png_path,
+                 strerror(errno));
+        unlink(c->exr_path); /* all or nothing */
+        goto fail;
+    }
+    return 0;
+fail:
+    fprintf(stderr, "dcrender: %s\n", err);
+    unlink(exr_tmp);
+    if (png_tmp[0]) unlink(png_tmp);
+    return -1;
+}
+
+int main(int argc, char **argv)
+{
+    cli c;
+    if (parse_cli(argc, argv, &c)) return EXIT_USAGE;
+    if (dc_version_number() != DC_VERSION_NUMBER) {
+        fprintf(stderr, "dcrender: built for decoupled %s but linked with %s\n",
+                DC_VERSION_STRING, dc_version_string());
+        return EXIT_FAILURE;
+    }
+    if (check_writable(c.exr_path) || (c.png_path && check_writable(c.png_path)))
+        return EXIT_FAILURE;
+    if (c.png_path && access(c.ocio_path, R_OK) != 0) {
+        fprintf(stderr, "dcrender: cannot read OpenColorIO config '%s': %s\n", c.ocio_path,
+                strerror(errno));
+        return EXIT_FAILURE;
+    }
+
+    scene sc;
+    char err[2048];
+    scene_load_options lo = {c.plugin_path};
+    if (scene_load(c.scene_path, &lo, &sc, err, sizeof err)) {
+        fprintf(stderr, "dcrender: %s\n", err);
+        return EXIT_FAILURE;
+    }
+    if (c.spp) sc.film.samples = c.spp;
+    if (c.seed >= 0) sc.film.seed = (uint64_t)c.seed;
+    if (c.has_crop && scene_set_crop(&sc, c.crop, err, sizeof err)) {
+        fprintf(stderr, "dcrender: --crop: %s\n", err);
+        scene_free(&sc);
+        return EXIT_USAGE;
+    }
+
+    const film *f = &sc.film;
+    size_t pixels = (size_t)(f->crop[2] - f->crop[0]) * (size_t)(f->crop[3] - f->crop[1]);
+    float *rgba = calloc(pixels * 4u, sizeof *rgba);
+    if (!rgba) {
+        fprintf(stderr, "dcrender: out of memory for a %zu-pixel image\n", pixels);
+        scene_free(&sc);
+        return EXIT_FAILURE;
+    }
+    install_signal_handlers();
+    render_options ro = {c.threads, !c.quiet && isatty(STDERR_FILENO)};
+    render_stats stats;
+    int status = EXIT_SUCCESS;
+    int rc = render_image(&sc, &ro, rgba, &stats, err, sizeof err);
+    if (rc > 0) {
+        fprintf(stderr, "dcrender: interrupted; nothing written\n");
+        status = EXIT_INTERRUPTED;
+    } else if (rc < 0) {
+        fprintf(stderr, "dcrender: render failed: %s\n", err);
+        status = EXIT_FAILURE;
+    } else if (write_outputs(&c, &sc, rgba)) {
+        status = EXIT_FAILURE;
+    } else if (!c.quiet) {
+        print_stats(&stats);
+    }
+    free(rgba);
+    scene_free(&sc);
+    return status;
+}

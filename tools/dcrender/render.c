@@ -1,0 +1,225 @@
+/*
+ * render.c - threads, tiles, pixel samples, progress.
+ */
+#include <math.h>     /* sqrt */
+#include <pthread.h>  /* pthread_create, pthread_join, pthread_mutex_t */
+#include <signal.h>   /* sig_atomic_t */
+#include <stdio.h>    /* fprintf, snprintf */
+#include <stdlib.h>   /* calloc, free */
+#include <string.h>   /* memset */
+#include <time.h>     /* clock_gettime, nanosleep */
+
+#include "camera.h"
+#include "integrator.h"
+#include "render.h"
+#include "rng.h"
+
+#define TILE_SIZE 16
+
+static volatile sig_atomic_t cancel_requested = 0;
+
+void render_cancel(void) { cancel_requested = 1; }
+
+/* Shared by the workers of one render. */
+typedef struct render_job {
+    const scene *sc;
+    float *rgba;
+    int crop_w, crop_h, tiles_x, tile_count;
+    int strata_x, strata_y; /* samples = strata_x * strata_y */
+    int next_tile;          /* handed out with an atomic fetch-and-add */
+    int pixels_done;        /* atomic: progress */
+    int failed;             /* atomic: stop everyone */
+    pthread_mutex_t error_lock;
+    char error[1024];
+    dc_stats totals;
+    pthread_mutex_t stats_lock;
+} render_job;
+
+typedef struct worker {
+    render_job *job;
+    pthread_t thread;
+} worker;
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void job_fail(render_job *job, const char *message)
+{
+    pthread_mutex_lock(&job->error_lock);
+    if (!job->failed) snprintf(job->error, sizeof job->error, "%s", message);
+    __atomic_store_n(&job->failed, 1, __ATOMIC_SEQ_CST);
+    pthread_mutex_unlock(&job->error_lock);
+}
+
+/* The most nearly square grid sx x sy = n (sx <= sy): samples stratified on it. */
+static void strata_for(int n, int *sx, int *sy)
+{
+    int best = 1;
+    for (int d = 1; (long)d * d <= n; ++d)
+        if (n % d == 0) best = d;
+    *sx = best;
+    *sy = n / best;
+}
+
+static dc_status render_pixel(render_job *job, tracer *tr, int px, int py, float *dst)
+{
+    const scene *sc = job->sc;
+    const film *f = &sc->film;
+    double sum[3] = {0, 0, 0}, opacity = 0.0;
+    for (int s = 0; s < f->samples; ++s) {
+        uint64_t seed = rng_camera_seed(f->seed, (uint32_t)px, (uint32_t)py, (uint32_t)s);
+        float fx = (float)px + 0.5f, fy = (float)py + 0.5f;
+        if (!f->pixel_center) {
+            int sx = s % job->strata_x, sy = s / job->strata_x;
+            fx = (float)px + ((float)sx + dc_random_uniform(seed, RNG_STREAM_PIXEL, 0)) /
+                                 (float)job->strata_x;
+            fy = (float)py + ((float)sy + dc_random_uniform(seed, RNG_STREAM_PIXEL, 1)) /
+                                 (float)job->strata_y;
+        }
+        vec3 org, dir;
+        camera_ray(&sc->camera, f, fx, fy, &org, &dir);
+        camera_sample cs;
+        dc_status st = trace_camera_ray(tr, org, dir, seed, &cs);
+        if (st != DC_OK) return st;
+        sum[0] += cs.radiance.x;
+        sum[1] += cs.radiance.y;
+        sum[2] += cs.radiance.z;
+        opacity += 1.0 - v3_avg(cs.transmittance);
+    }
+    double inv = 1.0 / f->samples;
+    for (int c = 0; c < 3; ++c) dst[c] = (float)(sum[c] * inv);
+    dst[3] = (float)(opacity * inv);
+    return DC_OK;
+}
+
+static void *worker_main(void *arg)
+{
+    worker *w = (worker *)arg;
+    render_job *job = w->job;
+    const scene *sc = job->sc;
+    tracer tr;
+    char err[512];
+    if (tracer_init(&tr, sc, err, sizeof err)) {
+        job_fail(job, err);
+        return NULL;
+    }
+    for (;;) {
+        if (cancel_requested || __atomic_load_n(&job->failed, __ATOMIC_SEQ_CST)) break;
+        int tile = __atomic_fetch_add(&job->next_tile, 1, __ATOMIC_SEQ_CST);
+        if (tile >= job->tile_count) break;
+        int tx0 = (tile % job->tiles_x) * TILE_SIZE, ty0 = (tile / job->tiles_x) * TILE_SIZE;
+        int tx1 = tx0 + TILE_SIZE < job->crop_w ? tx0 + TILE_SIZE : job->crop_w;
+        int ty1 = ty0 + TILE_SIZE < job->crop_h ? ty0 + TILE_SIZE : job->crop_h;
+        for (int y = ty0; y < ty1; ++y)
+            for (int x = tx0; x < tx1; ++x) {
+                float *dst = job->rgba + 4 * ((size_t)y * (size_t)job->crop_w + (size_t)x);
+                dc_status st = render_pixel(job, &tr, sc->film.crop[0] + x, sc->film.crop[1] + y, dst);
+                if (st != DC_OK) {
+                    snprintf(err, sizeof err, "pixel (%d, %d): %s: %s", sc->film.crop[0] + x,
+                             sc->film.crop[1] + y, dc_status_string(st),
+                             dc_segments_last_error_message(tr.seg));
+                    job_fail(job, err);
+                    goto done;
+                }
+            }
+        __atomic_fetch_add(&job->pixels_done, (tx1 - tx0) * (ty1 - ty0), __ATOMIC_SEQ_CST);
+    }
+done:;
+    dc_stats s;
+    tracer_stats(&tr, &s);
+    pthread_mutex_lock(&job->stats_lock);
+    job->totals.rays += s.rays;
+    job->totals.steps += s.steps;
+    job->totals.shader_points += s.shader_points;
+    job->totals.shadow_rays += s.shadow_rays;
+    job->totals.shadow_points += s.shadow_points;
+    job->totals.sanitized += s.sanitized;
+    pthread_mutex_unlock(&job->stats_lock);
+    tracer_destroy(&tr);
+    return NULL;
+}
+
+static void draw_progress(double fraction, double elapsed, int final)
+{
+    enum { BAR = 40 };
+    char bar[BAR + 1];
+    int filled = (int)(fraction * BAR);
+    for (int i = 0; i < BAR; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[BAR] = '\0';
+    char left[32] = "";
+    if (final)
+        snprintf(left, sizeof left, "%.1f s", elapsed);
+    else if (fraction > 0.0)
+        snprintf(left, sizeof left, "%.0f s left", elapsed * (1.0 - fraction) / fraction + 0.5);
+    fprintf(stderr, "\r[%s] %5.1f%%  %-14s", bar, 100.0 * fraction, left);
+    if (final) fprintf(stderr, "\n");
+    fflush(stderr);
+}
+
+int render_image(const scene *sc, const render_options *opt, float *rgba, render_stats *stats,
+                 char *err, size_t err_size)
+{
+    render_job job;
+    memset(&job, 0, sizeof job);
+    job.sc = sc;
+    job.rgba = rgba;
+    job.crop_w = sc->film.crop[2] - sc->film.crop[0];
+    job.crop_h = sc->film.crop[3] - sc->film.crop[1];
+    job.tiles_x = (job.crop_w + TILE_SIZE - 1) / TILE_SIZE;
+    job.tile_count = job.tiles_x * ((job.crop_h + TILE_SIZE - 1) / TILE_SIZE);
+    strata_for(sc->film.samples, &job.strata_x, &job.strata_y);
+    pthread_mutex_init(&job.error_lock, NULL);
+    pthread_mutex_init(&job.stats_lock, NULL);
+
+    int n = opt->threads;
+    worker *workers = calloc((size_t)n, sizeof *workers);
+    if (!workers) {
+        snprintf(err, err_size, "out of memory");
+        return -1;
+    }
+    double start = now_seconds();
+    int started = 0;
+    for (int i = 0; i < n; ++i) {
+        workers[i].job = &job;
+        if (pthread_create(&workers[i].thread, NULL, worker_main, &workers[i]) != 0) {
+            job_fail(&job, "cannot start a render thread");
+            break;
+        }
+        ++started;
+    }
+    const int total = job.crop_w * job.crop_h;
+    if (opt->progress) {
+        const struct timespec tick = {0, 100 * 1000 * 1000};
+        while (__atomic_load_n(&job.pixels_done, __ATOMIC_SEQ_CST) < total &&
+               !__atomic_load_n(&job.failed, __ATOMIC_SEQ_CST) && !cancel_requested) {
+            nanosleep(&tick, NULL);
+            draw_progress((double)__atomic_load_n(&job.pixels_done, __ATOMIC_SEQ_CST) / total,
+                          now_seconds() - start, 0);
+        }
+    }
+    for (int i = 0; i < started; ++i) pthread_join(workers[i].thread, NULL);
+    free(workers);
+    double elapsed = now_seconds() - start;
+    if (opt->progress && !job.failed && !cancel_requested) draw_progress(1.0, elapsed, 1);
+    else if (opt->progress) fprintf(stderr, "\n");
+    pthread_mutex_destroy(&job.error_lock);
+    pthread_mutex_destroy(&job.stats_lock);
+
+    if (job.failed) {
+        snprintf(err, err_size, "%s", job.error);
+        return -1;
+    }
+    if (cancel_requested) {
+        snprintf(err, err_size, "interrupted");
+        return 1;
+    }
+    stats->seconds = elapsed;
+    stats->threads = n;
+    stats->camera_rays = (uint64_t)total * (uint64_t)sc->film.samples;
+    stats->totals = job.totals;
+    return 0;
+}

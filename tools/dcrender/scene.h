@@ -1,0 +1,116 @@
+/*
+ * scene.h - what dcrender renders: camera, film, lights, surfaces, the
+ * integrator settings, and a committed dc_context holding the volumes.
+ * Loaded from a JSON scene file by scene_load() (see docs/SCENE.md).
+ */
+#ifndef DCRENDER_SCENE_H
+#define DCRENDER_SCENE_H
+
+#include <stddef.h> /* size_t */
+#include <stdint.h> /* uint64_t */
+
+#include "decoupled.h" /* dc_context, dc_estimator, dc_jitter */
+#include "vec3.h"
+
+/*==== Camera and film =====================================================*/
+
+typedef enum camera_kind { CAMERA_PERSPECTIVE, CAMERA_ORTHOGRAPHIC } camera_kind;
+
+typedef struct camera {
+    camera_kind kind;
+    vec3 position, look_at, up;
+    int left_handed;          /* image right = up x forward (POV-Ray) instead of forward x up */
+    float fov_degrees;        /* perspective: full vertical field of view */
+    float view_width, view_height; /* orthographic: size of the view in world units */
+    /* Derived by scene_load(): an orthonormal frame. */
+    vec3 forward, right, true_up;
+} camera;
+
+typedef struct film {
+    int width, height;
+    int samples;         /* per pixel */
+    int pixel_center;    /* 1: every sample goes through the pixel centre */
+    uint64_t seed;
+    int crop[4];         /* x0, y0, x1, y1: pixels [x0, x1) x [y0, y1) are rendered */
+} film;
+
+/*==== Lights ==============================================================*/
+
+typedef enum light_kind { LIGHT_POINT, LIGHT_SPOT, LIGHT_DISTANT, LIGHT_SPHERE } light_kind;
+
+typedef struct light {
+    light_kind kind;
+    /* point, spot: intensity (W/sr) x colour; distant: irradiance (W/m^2)
+     * normal to the direction x colour; sphere: surface radiance x colour. */
+    vec3 value;
+    vec3 position;            /* point, spot, sphere (centre) */
+    vec3 direction;           /* distant, spot: unit direction the light travels */
+    float cos_inner, cos_outer; /* spot: full intensity inside, none outside */
+    float radius;             /* sphere */
+} light;
+
+/*==== Surfaces ============================================================*/
+
+typedef enum surface_kind { SURFACE_PLANE, SURFACE_SPHERE, SURFACE_BOX } surface_kind;
+
+typedef struct surface {
+    surface_kind kind;
+    vec3 point, normal;       /* plane: a point on it and its unit normal */
+    vec3 center;              /* sphere */
+    float radius;
+    vec3 lower, upper;        /* box: axis-aligned corners */
+    vec3 diffuse;             /* Lambertian albedo */
+    vec3 emission;            /* emitted radiance */
+    vec3 mirror;              /* specular reflectance */
+} surface;
+
+/*==== Integrator ==========================================================*/
+
+typedef struct integrator {
+    dc_estimator estimator;
+    float step_rate;          /* camera rays */
+    float shadow_step_rate;   /* shadow rays */
+    float indirect_step_rate; /* rays continuing a path after a volume scatter */
+    uint32_t light_samples;   /* L: distance samples per camera ray (decoupled) */
+    dc_jitter jitter;
+    int max_bounces;          /* volume scattering events after the first; 0 = single scattering */
+    int max_mirror_depth;     /* mirror reflections followed per path */
+} integrator;
+
+/*==== Scene ===============================================================*/
+
+typedef struct scene {
+    camera camera;
+    film film;
+    vec3 background;          /* radiance of rays that escape */
+    light *lights;
+    int light_count;
+    surface *surfaces;
+    int surface_count;
+    integrator integrator;
+    dc_context *ctx;          /* the volumes; committed */
+    int volume_count;
+} scene;
+
+/* Options of scene_load() that do not come from the file. */
+typedef struct scene_load_options {
+    const char *plugin_path; /* colon-separated plugin folders, or NULL */
+} scene_load_options;
+
+/*! scene_load() : parse the JSON scene file at path, build and commit its
+ *  volumes. Relative paths inside the file (plugins, file parameters) are
+ *  taken relative to the file's folder.
+ *  @return 0, or -1 with a message naming the file, the line and column (for
+ *  syntax errors) or the JSON path of the offending value in err. On failure
+ *  *out is left empty and needs no scene_free(). */
+int scene_load(const char *path, const scene_load_options *opt, scene *out, char *err,
+               size_t err_size);
+
+/*! scene_set_crop() : restrict rendering to pixels [x0, x1) x [y0, y1).
+ *  @return 0, or -1 with a message if the window is empty or leaves the film. */
+int scene_set_crop(scene *sc, const int crop[4], char *err, size_t err_size);
+
+/*! scene_free() : destroy the context and free the arrays. */
+void scene_free(scene *sc);
+
+#endif /* DCRENDER_SCENE_H */

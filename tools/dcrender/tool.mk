@@ -1,0 +1,48 @@
+# tools/dcrender/tool.mk - dcrender, the host renderer that embeds the library
+# end to end: JSON scene -> OpenEXR (float RGBA) + PNG preview through
+# OpenColorIO. C99, with the OpenEXR and OpenColorIO glue in C++ behind
+# tools/dcrender/image_io.h.
+
+DCRENDER      := $(BUILD)/bin/dcrender
+DCRENDER_PKGS := OpenEXR OpenColorIO jansson libpng
+DCRENDER_DIR  := $(BUILD)/obj/tools/dcrender
+DCRENDER_OBJS := $(patsubst tools/dcrender/%.c,$(DCRENDER_DIR)/%.o,$(wildcard tools/dcrender/*.c)) \
+                 $(patsubst tools/dcrender/%.cpp,$(DCRENDER_DIR)/%.o,$(wildcard tools/dcrender/*.cpp))
+# The preview's default OpenColorIO config (--ocio and $OCIO override it).
+DCRENDER_OCIO_CONFIG ?= $(abspath config/ocio/config.ocio)
+
+DCRENDER_CFLAGS   := $(TOOL_CFLAGS) $(shell pkg-config --cflags jansson libpng 2>/dev/null)
+DCRENDER_CXXFLAGS := $(TOOL_CXXFLAGS) $(shell pkg-config --cflags OpenEXR OpenColorIO 2>/dev/null)
+DCRENDER_LIBS      = $(shell pkg-config --libs $(DCRENDER_PKGS) 2>/dev/null)
+
+TOOLS         += $(DCRENDER)
+DEPS_PACKAGES += libopenexr-dev libopencolorio-dev libjansson-dev libpng-dev
+
+# A missing development package stops the build with the fix, not a cryptic
+# compiler error.
+$(DCRENDER_DIR)/.deps-ok:
+	@for p in $(DCRENDER_PKGS); do pkg-config --exists $$p || { \
+	  echo "dcrender: the pkg-config module '$$p' is missing; run 'make deps'" >&2; exit 1; }; done
+	@mkdir -p $(dir $@) && touch $@
+
+$(DCRENDER_DIR)/%.o: tools/dcrender/%.c | $(DCRENDER_DIR)/.deps-ok
+	@mkdir -p $(dir $@)
+	$(CC) $(DCRENDER_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(DCRENDER_DIR)/%.o: tools/dcrender/%.cpp | $(DCRENDER_DIR)/.deps-ok
+	@mkdir -p $(dir $@)
+	$(CXX) $(DCRENDER_CXXFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(DCRENDER_DIR)/main.o: DCRENDER_CFLAGS += -DDCRENDER_OCIO_CONFIG='"$(DCRENDER_OCIO_CONFIG)"'
+
+$(DCRENDER): $(DCRENDER_OBJS) $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CXX) -o $@ $(DCRENDER_OBJS) $(LIB_A) $(DCRENDER_LIBS) $(LIB_LIBS)
+
+# make demo: the procedural noise cloud of scenes/demo.json over a ground
+# plane, to out/demo.exr and out/demo.png.
+.PHONY: demo
+demo: all
+	@mkdir -p $(OUT)
+	$(DCRENDER) scenes/demo.json -o $(OUT)/demo.exr --png $(OUT)/demo.png \
+	    --plugin-path $(BUILD)/plugins
