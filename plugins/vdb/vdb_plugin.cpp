@@ -1,0 +1,290 @@
+/*
+ * vdb_plugin.cpp - the "vdb" volume shader: OpenVDB grids behind the C
+ * plugin ABI. Its parameter table, its callbacks and the one exported
+ * symbol, dc_plugin_entry(). No C++ exception crosses this file's callbacks.
+ */
+#include <cstdio>
+#include <cstring>
+#include <new>
+#include <string>
+
+#include "decoupled_shader.h"
+#include "vdb_volume.h"
+
+namespace {
+
+enum {
+    P_FILENAME,
+    P_DENSITY_GRID,
+    P_DENSITY_SCALE,
+    P_ALBEDO,
+    P_G,
+    P_EMISSION_GRID,
+    P_EMISSION_COLOR,
+    P_EMISSION_SCALE,
+    P_TEMPERATURE_GRID,
+    P_TEMPERATURE_SCALE,
+    P_TEMPERATURE_OFFSET,
+    P_INTERPOLATION,
+    P_STEP_SCALE,
+    P_COUNT
+};
+
+dc_param_desc string_param(const char *name, const char *def, const char *help,
+                           const char *label, const char *widget, const char *page)
+{
+    dc_param_desc d = {DC_ABI_HEADER(dc_param_desc), name, DC_PARAM_STRING, 0,
+                       {{0, 0, 0}, 0, def}, 0, 0.0, 0.0, help, label, widget, page};
+    return d;
+}
+
+dc_param_desc float_param(const char *name, float def, uint32_t flags, double lo, double hi,
+                          const char *help, const char *label, const char *page)
+{
+    dc_param_desc d = {DC_ABI_HEADER(dc_param_desc), name, DC_PARAM_FLOAT, 0,
+                       {{def, 0, 0}, 0, nullptr}, flags, lo, hi, help, label, "number", page};
+    return d;
+}
+
+dc_param_desc color_param(const char *name, float def, uint32_t flags, double hi,
+                          const char *help, const char *label, const char *page)
+{
+    dc_param_desc d = {DC_ABI_HEADER(dc_param_desc), name, DC_PARAM_COLOR, 0,
+                       {{def, def, def}, 0, nullptr}, flags, 0.0, hi, help, label, "color", page};
+    return d;
+}
+
+const uint32_t MIN = DC_PARAM_HAS_MIN, MINMAX = DC_PARAM_HAS_MIN | DC_PARAM_HAS_MAX;
+
+const dc_param_desc params[P_COUNT] = {
+    string_param("filename", "", "The OpenVDB file; its world space is the volume's object space.",
+                 "File", "filename", "File"),
+    string_param("density_grid", "density",
+                 "Scalar grid giving the extinction: sigma_t = density * density_scale. Empty for "
+                 "an emission-only volume.",
+                 "Density grid", "string", "Density"),
+    float_param("density_scale", 1.0f, MIN, 0.0, 0.0,
+                "Extinction per world unit of a density value of 1.", "Density scale", "Density"),
+    color_param("albedo", 1.0f, MINMAX, 1.0,
+                "Single-scattering albedo: sigma_s = albedo * sigma_t, sigma_a = (1 - albedo) * "
+                "sigma_t.",
+                "Albedo", "Density"),
+    float_param("g", 0.0f, MINMAX, -0.99, 0.99,
+                "Henyey-Greenstein asymmetry: > 0 forward, < 0 backward, 0 isotropic.",
+                "Anisotropy", "Density"),
+    string_param("emission_grid", "",
+                 "Scalar grid of emitted radiance (e.g. flames or temperature); empty for none.",
+                 "Emission grid", "string", "Emission"),
+    color_param("emission_color", 1.0f, MIN, 0.0,
+                "Emission = emission_scale * emission_color * emission grid value.",
+                "Emission colour", "Emission"),
+    float_param("emission_scale", 1.0f, MIN, 0.0, 0.0,
+                "Radiance per world unit of an emission value of 1.", "Emission scale", "Emission"),
+    string_param("temperature_grid", "",
+                 "Optional scalar grid that tints the emission with the hue of a black body at "
+                 "temperature_offset + temperature_scale * value kelvin (luminance unchanged).",
+                 "Temperature grid", "string", "Emission"),
+    float_param("temperature_scale", 1000.0f, MIN, 0.0, 0.0,
+                "Kelvin per unit of the temperature grid.", "Temperature scale", "Emission"),
+    float_param("temperature_offset", 0.0f, MIN, 0.0, 0.0,
+                "Kelvin added to the scaled temperature.", "Temperature offset", "Emission"),
+    string_param("interpolation", "trilinear",
+                 "Reconstruction between voxel centres: \"trilinear\" or \"nearest\".",
+                 "Interpolation", "string", "Sampling"),
+    float_param("step_scale", 1.0f, MINMAX, 1e-3, 1e3,
+                "March step length in voxels: samples over an interval = its length in voxels "
+                "/ step_scale. < 1 steps finer than the data, > 1 coarser.",
+                "Step scale", "Sampling"),
+};
+
+/* What init() leaves in *instance. */
+struct Instance {
+    std::unique_ptr<dcvdb::Volume> volume;
+    const dc_host *host;
+};
+
+void log_message(const dc_host *host, dc_log_level level, const std::string &msg)
+{
+    if (host && host->log)
+        host->log(host, level, msg.c_str());
+    else
+        std::fprintf(stderr, "%s\n", msg.c_str());
+}
+
+const char *string_value(const dc_init_args *args, int p)
+{
+    const char *s = *static_cast<const char *const *>(args->values[p]);
+    return s ? s : "";
+}
+
+float float_value(const dc_init_args *args, int p)
+{
+    return *static_cast<const float *>(args->values[p]);
+}
+
+void color_value(const dc_init_args *args, int p, float out[3])
+{
+    std::memcpy(out, args->values[p], 3 * sizeof(float));
+}
+
+/* The parameter values as dcvdb::Settings; throws dcvdb::Error. */
+dcvdb::Settings read_settings(const dc_init_args *args, const std::string &label)
+{
+    dcvdb::Settings s;
+    const std::string filename = string_value(args, P_FILENAME);
+    if (filename.empty())
+        throw dcvdb::Error(DC_ERROR_INVALID_ARGUMENT, label + ": parameter 'filename' is empty");
+    s.filename = filename;
+    const dc_host *host = args->host;
+    if (host && host->struct_size >= offsetof(dc_host, resolve_path) + sizeof host->resolve_path &&
+        host->resolve_path) {
+        char path[4096];
+        dc_status st = host->resolve_path(host, filename.c_str(), path, sizeof path);
+        if (st == DC_ERROR_IO)
+            throw dcvdb::Error(DC_ERROR_IO, label + ": file '" + filename + "' not found");
+        if (st != DC_OK)
+            throw dcvdb::Error(st, label + ": cannot resolve file name '" + filename + "'");
+        s.filename = path;
+    }
+    s.density_grid = string_value(args, P_DENSITY_GRID);
+    s.density_scale = float_value(args, P_DENSITY_SCALE);
+    color_value(args, P_ALBEDO, s.albedo);
+    s.g = float_value(args, P_G);
+    s.emission_grid = string_value(args, P_EMISSION_GRID);
+    color_value(args, P_EMISSION_COLOR, s.emission_color);
+    s.emission_scale = float_value(args, P_EMISSION_SCALE);
+    s.temperature_grid = string_value(args, P_TEMPERATURE_GRID);
+    s.temperature_scale = float_value(args, P_TEMPERATURE_SCALE);
+    s.temperature_offset = float_value(args, P_TEMPERATURE_OFFSET);
+    const std::string interp = string_value(args, P_INTERPOLATION);
+    if (interp == "trilinear")
+        s.interpolation = dcvdb::Interpolation::Trilinear;
+    else if (interp == "nearest")
+        s.interpolation = dcvdb::Interpolation::Nearest;
+    else
+        throw dcvdb::Error(DC_ERROR_INVALID_ARGUMENT,
+                           label + ": interpolation '" + interp +
+                               "' is not one of \"trilinear\", \"nearest\"");
+    s.step_scale = float_value(args, P_STEP_SCALE);
+    if (!(s.step_scale > 0.0f))
+        throw dcvdb::Error(DC_ERROR_INVALID_ARGUMENT,
+                           label + ": step_scale must be > 0, got " + std::to_string(s.step_scale));
+    return s;
+}
+
+dc_status vdb_init(const dc_init_args *args)
+{
+    const std::string label =
+        std::string("vdb: volume '") + (args->volume_name ? args->volume_name : "?") + "'";
+    try {
+        dcvdb::Settings settings = read_settings(args, label);
+        auto inst = std::make_unique<Instance>();
+        inst->volume = dcvdb::Volume::open(settings, args->host,
+                                           args->volume_name ? args->volume_name : "?");
+        inst->host = args->host;
+        *args->instance = inst.release();
+        return DC_OK;
+    } catch (const dcvdb::Error &e) {
+        log_message(args->host, DC_LOG_ERROR, e.what());
+        return e.status();
+    } catch (const std::bad_alloc &) {
+        log_message(args->host, DC_LOG_ERROR, label + ": out of memory loading the grids");
+        return DC_ERROR_OUT_OF_MEMORY;
+    } catch (const std::exception &e) {
+        log_message(args->host, DC_LOG_ERROR, label + ": " + e.what());
+        return DC_ERROR_PLUGIN_FAILED;
+    } catch (...) {
+        log_message(args->host, DC_LOG_ERROR, label + ": unknown error while loading");
+        return DC_ERROR_PLUGIN_FAILED;
+    }
+}
+
+void vdb_release(void *instance)
+{
+    try {
+        delete static_cast<Instance *>(instance);
+    } catch (...) {
+        /* nothing useful to report from a destructor */
+    }
+}
+
+dc_status vdb_bounds(const dc_bounds_args *args)
+{
+    const Instance *inst = static_cast<const Instance *>(args->instance);
+    if (!inst) return DC_ERROR_INVALID_ARGUMENT;
+    inst->volume->bounds(args->lower, args->upper); /* copies only: cannot throw */
+    return DC_OK;
+}
+
+uint32_t vdb_samples(const dc_interval_args *args)
+{
+    const Instance *inst = static_cast<const Instance *>(args->instance);
+    if (!inst) return 1;
+    try {
+        return inst->volume->samples(args->org, args->dir, args->t0, args->t1);
+    } catch (...) {
+        return 1;
+    }
+}
+
+void vdb_eval(const dc_eval_args *args)
+{
+    const Instance *inst = static_cast<const Instance *>(args->instance);
+    if (!inst) return;
+    try {
+        inst->volume->eval(*args);
+    } catch (const std::exception &e) {
+        /* outputs stay as the host zero-filled them: an empty medium */
+        log_message(inst->host, DC_LOG_ERROR, inst->volume->label() + ": eval failed: " + e.what());
+    } catch (...) {
+        log_message(inst->host, DC_LOG_ERROR, inst->volume->label() + ": eval failed");
+    }
+}
+
+dc_status vdb_majorant(const dc_interval_args *args, float *out)
+{
+    const Instance *inst = static_cast<const Instance *>(args->instance);
+    if (!inst || !out) return DC_ERROR_INVALID_ARGUMENT;
+    *out = inst->volume->majorant();
+    return DC_OK;
+}
+
+const dc_shader_desc vdb_shader = {
+    DC_ABI_HEADER(dc_shader_desc),
+    "vdb",
+    "A volume read from an OpenVDB file: a scalar density grid scaled to extinction, split "
+    "into scattering and absorption by an albedo colour, Henyey-Greenstein phase, and optional "
+    "emission from a second grid, tinted by a black-body temperature grid if given. Points are "
+    "in object space, which is the file's world space.",
+    0,
+    params,
+    P_COUNT,
+    vdb_init,
+    vdb_release,
+    vdb_bounds,
+    vdb_samples,
+    vdb_eval,
+    vdb_majorant,
+};
+
+const dc_shader_desc *const shaders[] = {&vdb_shader};
+
+const dc_plugin_desc plugin = {
+    DC_ABI_HEADER(dc_plugin_desc), "vdb", "1.0.0", shaders, 1,
+};
+
+} // namespace
+
+extern "C" DC_PLUGIN_EXPORT dc_status dc_plugin_entry(const dc_host *host,
+                                                      const dc_plugin_desc **out)
+{
+    try {
+        dcvdb::initialize_library(); /* idempotent: OpenVDB guards it */
+    } catch (...) {
+        log_message(host, DC_LOG_ERROR, "vdb: OpenVDB failed to initialise");
+        return DC_ERROR_PLUGIN_FAILED;
+    }
+    if (!out) return DC_ERROR_INVALID_ARGUMENT;
+    *out = &plugin;
+    return DC_OK;
+}

@@ -1,0 +1,322 @@
+/*
+ * vdb_volume.cpp - loading, checking and sampling the grids of one "vdb"
+ * shader instance.
+ *
+ * Model: sigma_t = max(density, 0) * density_scale (grey), split by the
+ * scattering albedo into sigma_s = albedo * sigma_t and
+ * sigma_a = (1 - albedo) * sigma_t. Emission = emission_scale *
+ * emission_color * max(emission, 0), times the black-body hue of the
+ * temperature grid when one is given.
+ */
+#include "vdb_volume.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <sys/stat.h> /* stat: tell a missing file from a directory */
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Interpolation.h> /* BoxSampler, PointSampler */
+
+#include "vdb_blackbody.h"
+
+namespace dcvdb {
+
+using openvdb::FloatGrid;
+using openvdb::Vec3d;
+
+void initialize_library() { openvdb::initialize(); }
+
+/* One grid the instance samples, with its own transform. */
+struct SampledGrid {
+    FloatGrid::ConstPtr grid;
+    std::string name;
+};
+
+struct Volume::Impl {
+    Settings settings;
+    const dc_host *host = nullptr;
+    std::string label;
+    SampledGrid density, emission, temperature; /* grid is null when unused */
+    float lower[3], upper[3];
+    float max_sigma_t = 0.0f;
+    vdb_blackbody_table blackbody;
+
+    template <class Sampler> void eval_with(const dc_eval_args &args) const;
+};
+
+namespace {
+
+std::string quoted(const std::string &s) { return "'" + s + "'"; }
+
+/* Fails with DC_ERROR_IO unless path names a readable regular file. */
+void check_readable(const std::string &label, const std::string &path)
+{
+    struct stat st;
+    if (stat(path.c_str(), &st) != 0)
+        throw Error(DC_ERROR_IO, label + ": cannot open file " + quoted(path) + ": " +
+                                     std::strerror(errno));
+    if (!S_ISREG(st.st_mode))
+        throw Error(DC_ERROR_IO, label + ": " + quoted(path) + " is not a regular file");
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe)
+        throw Error(DC_ERROR_IO, label + ": cannot read file " + quoted(path) + ": " +
+                                     std::strerror(errno));
+}
+
+/* "density (float), vel (vec3s)": what a file offers, for messages. */
+std::string list_grids(openvdb::io::File &file)
+{
+    std::ostringstream out;
+    bool first = true;
+    for (auto it = file.beginName(); it != file.endName(); ++it) {
+        if (!first) out << ", ";
+        first = false;
+        out << it.gridName();
+        try {
+            out << " (" << file.readGridMetadata(it.gridName())->valueType() << ")";
+        } catch (const openvdb::Exception &) {
+            /* the name alone will do */
+        }
+    }
+    return first ? std::string("none") : out.str();
+}
+
+/* Max over every value a sampler can read (active or not, and the
+ * background), so that interpolation never exceeds it. */
+float max_value(const FloatGrid &grid)
+{
+    float m = grid.background();
+    for (auto it = grid.tree().cbeginValueAll(); it; ++it) m = std::max(m, *it);
+    return std::max(m, 0.0f);
+}
+
+/* Read one scalar grid by name, as float, and check it is usable. */
+FloatGrid::ConstPtr read_grid(openvdb::io::File &file, const std::string &label,
+                              const std::string &path, const char *param,
+                              const std::string &name)
+{
+    bool present = false;
+    for (auto it = file.beginName(); it != file.endName(); ++it)
+        if (it.gridName() == name) present = true;
+    if (!present)
+        throw Error(DC_ERROR_INVALID_ARGUMENT,
+                    label + ": " + param + " " + quoted(name) + " is not in " + quoted(path) +
+                        "; its grids are: " + list_grids(file));
+
+    const std::string where = "grid " + quoted(name) + " of " + quoted(path);
+    std::string type;
+    openvdb::GridBase::Ptr base;
+    try {
+        type = file.readGridMetadata(name)->valueType();
+        if (type != "float" && type != "double")
+            throw Error(DC_ERROR_INVALID_ARGUMENT,
+                        label + ": " + where + " holds " + type + " values, but " + param +
+                            " needs a scalar grid (float or double)");
+        base = file.readGrid(name);
+    } catch (const openvdb::Exception &e) {
+        throw Error(DC_ERROR_IO, label + ": cannot read " + where + ": " + e.what());
+    }
+
+    FloatGrid::Ptr grid = openvdb::gridPtrCast<FloatGrid>(base);
+    if (!grid) {
+        /* double: convert once, values rounded to float */
+        openvdb::DoubleGrid::Ptr dgrid = openvdb::gridPtrCast<openvdb::DoubleGrid>(base);
+        if (!dgrid)
+            throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": " + where + " of type " + type +
+                                                       " could not be read as a scalar grid");
+        auto tree = std::make_shared<openvdb::FloatTree>(dgrid->tree());
+        grid = FloatGrid::create(tree);
+        grid->setTransform(dgrid->transform().copy());
+        grid->setName(name);
+    }
+    if (grid->activeVoxelCount() == 0)
+        throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": " + where + " has no active voxels");
+    if (!grid->transform().isLinear())
+        throw Error(DC_ERROR_UNSUPPORTED,
+                    label + ": " + where + " has a non-linear (frustum) transform, which this "
+                                           "shader does not support");
+    return grid;
+}
+
+/* The box around grid's active voxels in world space: the 8 corners of the
+ * index box padded by pad voxels, through the transform. */
+void world_bounds(const FloatGrid &grid, double pad, float lower[3], float upper[3])
+{
+    const openvdb::CoordBBox box = grid.evalActiveVoxelBoundingBox();
+    const Vec3d lo = box.min().asVec3d() - Vec3d(pad), hi = box.max().asVec3d() + Vec3d(pad);
+    for (int k = 0; k < 3; ++k) {
+        lower[k] = INFINITY;
+        upper[k] = -INFINITY;
+    }
+    for (int corner = 0; corner < 8; ++corner) {
+        Vec3d ijk((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
+                  (corner & 4) ? hi.z() : lo.z());
+        Vec3d w = grid.transform().indexToWorld(ijk);
+        for (int k = 0; k < 3; ++k) {
+            /* round outward so the float box still contains the double one */
+            lower[k] = std::min(lower[k], std::nextafter((float)w[k], -INFINITY));
+            upper[k] = std::max(upper[k], std::nextafter((float)w[k], INFINITY));
+        }
+    }
+}
+
+} // namespace
+
+Volume::Volume(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Volume::~Volume() = default;
+
+const std::string &Volume::label() const { return impl_->label; }
+
+std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *host,
+                                     const std::string &volume_name)
+{
+    auto impl = std::make_unique<Impl>();
+    impl->settings = settings;
+    impl->host = host;
+    impl->label = "vdb: volume " + quoted(volume_name);
+    const std::string &label = impl->label, &path = settings.filename;
+
+    if (settings.density_grid.empty() && settings.emission_grid.empty())
+        throw Error(DC_ERROR_INVALID_ARGUMENT,
+                    label + ": density_grid and emission_grid are both empty: nothing to render");
+    if (!settings.temperature_grid.empty() && settings.emission_grid.empty())
+        throw Error(DC_ERROR_INVALID_ARGUMENT,
+                    label + ": temperature_grid " + quoted(settings.temperature_grid) +
+                        " only colours emission, but emission_grid is empty");
+    check_readable(label, path);
+
+    openvdb::io::File file(path);
+    try {
+        file.open(/*delayLoad=*/false); /* read everything now: no lazy I/O in eval */
+    } catch (const openvdb::Exception &e) {
+        throw Error(DC_ERROR_IO, label + ": " + quoted(path) + " is not a readable VDB file (" +
+                                     e.what() + ")");
+    }
+
+    /* Each grid is read once even when several parameters name it. */
+    std::map<std::string, FloatGrid::ConstPtr> loaded;
+    auto use = [&](SampledGrid &slot, const char *param, const std::string &name) {
+        if (name.empty()) return;
+        auto it = loaded.find(name);
+        slot.grid = it != loaded.end() ? it->second : read_grid(file, label, path, param, name);
+        slot.name = name;
+        loaded[name] = slot.grid;
+        if (slot.grid->background() != 0.0f && host && host->log) {
+            std::ostringstream msg;
+            msg << label << ": grid " << quoted(name) << " of " << quoted(path)
+                << " has background " << slot.grid->background()
+                << "; it is treated as 0 outside the active voxels' bounds";
+            host->log(host, DC_LOG_WARNING, msg.str().c_str());
+        }
+    };
+    use(impl->density, "density_grid", settings.density_grid);
+    use(impl->emission, "emission_grid", settings.emission_grid);
+    use(impl->temperature, "temperature_grid", settings.temperature_grid);
+    file.close();
+
+    /* Trilinear weights reach one voxel beyond a centre, nearest half one. */
+    const double pad = settings.interpolation == Interpolation::Trilinear ? 1.0 : 0.5;
+    for (int k = 0; k < 3; ++k) {
+        impl->lower[k] = INFINITY;
+        impl->upper[k] = -INFINITY;
+    }
+    for (const SampledGrid *s : {&impl->density, &impl->emission}) {
+        if (!s->grid) continue;
+        float lo[3], hi[3];
+        world_bounds(*s->grid, pad, lo, hi);
+        for (int k = 0; k < 3; ++k) {
+            impl->lower[k] = std::min(impl->lower[k], lo[k]);
+            impl->upper[k] = std::max(impl->upper[k], hi[k]);
+        }
+    }
+    if (impl->density.grid)
+        impl->max_sigma_t = max_value(*impl->density.grid) * settings.density_scale;
+    if (impl->temperature.grid) vdb_blackbody_table_init(&impl->blackbody);
+    return std::unique_ptr<Volume>(new Volume(std::move(impl)));
+}
+
+void Volume::bounds(float lower[3], float upper[3]) const
+{
+    std::copy(impl_->lower, impl_->lower + 3, lower);
+    std::copy(impl_->upper, impl_->upper + 3, upper);
+}
+
+uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float t1) const
+{
+    (void)org;
+    const double len = (double)t1 - (double)t0;
+    const Vec3d span(dir[0] * len, dir[1] * len, dir[2] * len);
+    double voxels = 0.0;
+    for (const SampledGrid *s : {&impl_->density, &impl_->emission, &impl_->temperature}) {
+        if (!s->grid) continue;
+        /* the interval's extent in index units: voxels crossed, any transform */
+        voxels = std::max(voxels, s->grid->transform().baseMap()->applyInverseJacobian(span).length());
+    }
+    /* the tolerance keeps float noise from adding a step to an exact count */
+    const double n = std::ceil(voxels / impl_->settings.step_scale - 1e-4);
+    if (!(n >= 1.0)) return 1; /* also NaN */
+    return n > 16777216.0 ? 16777216u : (uint32_t)n;
+}
+
+float Volume::majorant() const { return impl_->max_sigma_t; }
+
+template <class Sampler> void Volume::Impl::eval_with(const dc_eval_args &args) const
+{
+    const uint32_t n = args.count;
+    const Settings &s = settings;
+    if (density.grid) {
+        auto acc = density.grid->getConstUnsafeAccessor(); /* immutable tree: no registry */
+        const openvdb::math::Transform &xf = density.grid->transform();
+        for (uint32_t i = 0; i < n; ++i) {
+            const Vec3d ijk = xf.worldToIndex(Vec3d(args.px[i], args.py[i], args.pz[i]));
+            const float d = Sampler::sample(acc, ijk);
+            const float sigma_t = d > 0.0f ? d * s.density_scale : 0.0f; /* NaN reads as 0 */
+            for (int c = 0; c < 3; ++c) {
+                args.out.sigma_s[c][i] = s.albedo[c] * sigma_t;
+                args.out.sigma_a[c][i] = (1.0f - s.albedo[c]) * sigma_t;
+            }
+        }
+    }
+    for (uint32_t i = 0; i < n; ++i) args.out.g[i] = s.g;
+    if (!emission.grid) return;
+
+    auto eacc = emission.grid->getConstUnsafeAccessor();
+    const openvdb::math::Transform &exf = emission.grid->transform();
+    for (uint32_t i = 0; i < n; ++i) {
+        const Vec3d p(args.px[i], args.py[i], args.pz[i]);
+        const float e = Sampler::sample(eacc, exf.worldToIndex(p));
+        const float le = e > 0.0f ? e * s.emission_scale : 0.0f;
+        for (int c = 0; c < 3; ++c) args.out.emission[c][i] = le * s.emission_color[c];
+    }
+    if (!temperature.grid) return;
+
+    auto tacc = temperature.grid->getConstUnsafeAccessor();
+    const openvdb::math::Transform &txf = temperature.grid->transform();
+    for (uint32_t i = 0; i < n; ++i) {
+        if (args.out.emission[0][i] == 0.0f && args.out.emission[1][i] == 0.0f &&
+            args.out.emission[2][i] == 0.0f)
+            continue;
+        const Vec3d p(args.px[i], args.py[i], args.pz[i]);
+        const float kelvin =
+            s.temperature_offset + s.temperature_scale * Sampler::sample(tacc, txf.worldToIndex(p));
+        float rgb[3];
+        vdb_blackbody_table_rgb(&blackbody, kelvin, rgb);
+        for (int c = 0; c < 3; ++c) args.out.emission[c][i] *= rgb[c];
+    }
+}
+
+void Volume::eval(const dc_eval_args &args) const
+{
+    if (impl_->settings.interpolation == Interpolation::Trilinear)
+        impl_->eval_with<openvdb::tools::BoxSampler>(args);
+    else
+        impl_->eval_with<openvdb::tools::PointSampler>(args);
+}
+
+} // namespace dcvdb

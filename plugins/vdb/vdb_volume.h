@@ -1,0 +1,88 @@
+/*
+ * vdb_volume.h - one instance of the "vdb" shader: the grids it reads from
+ * one OpenVDB file and how it samples them. C++ (OpenVDB is C++); the C ABI
+ * lives in vdb_plugin.cpp. OpenVDB stays out of this header.
+ */
+#ifndef DC_VDB_VOLUME_H
+#define DC_VDB_VOLUME_H
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "decoupled_shader.h" /* dc_status, dc_eval_args, dc_host */
+
+namespace dcvdb {
+
+/* A failure of init(): the status to return and the message to log. */
+class Error : public std::runtime_error {
+public:
+    Error(dc_status status, const std::string &message)
+        : std::runtime_error(message), status_(status) {}
+    dc_status status() const { return status_; }
+
+private:
+    dc_status status_;
+};
+
+enum class Interpolation { Trilinear, Nearest };
+
+/* The parameter values of one instance, as init() received them. */
+struct Settings {
+    std::string filename;         /* resolved path of the .vdb file */
+    std::string density_grid;     /* "" = no extinction */
+    float density_scale = 1.0f;   /* sigma_t = density * density_scale */
+    float albedo[3] = {1, 1, 1};  /* sigma_s = albedo * sigma_t */
+    float g = 0.0f;
+    std::string emission_grid;    /* "" = no emission */
+    float emission_color[3] = {1, 1, 1};
+    float emission_scale = 1.0f;
+    std::string temperature_grid; /* "" = emission_color only */
+    float temperature_scale = 1000.0f; /* kelvin per grid unit */
+    float temperature_offset = 0.0f;   /* kelvin */
+    Interpolation interpolation = Interpolation::Trilinear;
+    float step_scale = 1.0f;      /* step length in voxels */
+};
+
+/* Call once before anything else (dc_plugin_entry does). Idempotent. */
+void initialize_library();
+
+/* The loaded grids of one instance. Immutable after open(): every const
+ * method is [thread-safe]. */
+class Volume {
+public:
+    /* Read the grids the settings name from settings.filename (nothing
+     * else), check them and precompute bounds and majorant. Non-fatal
+     * remarks (a non-zero background) go to host->log as warnings.
+     * Throws Error with a message naming the file, grid or value at fault. */
+    static std::unique_ptr<Volume> open(const Settings &settings, const dc_host *host,
+                                        const std::string &volume_name);
+    ~Volume();
+
+    /* Object-space (= VDB world-space) box around every voxel that can
+     * contribute, padded by the interpolation footprint. */
+    void bounds(float lower[3], float upper[3]) const;
+
+    /* Steps needed over [t0, t1] of org + t * dir (object space): the
+     * interval's length in voxels divided by step_scale, at least 1. */
+    uint32_t samples(const float org[3], const float dir[3], float t0, float t1) const;
+
+    /* Upper bound of sigma_t anywhere in the volume. */
+    float majorant() const;
+
+    /* Fill the closure of every point of the batch. */
+    void eval(const dc_eval_args &args) const;
+
+    /* For messages: "vdb: volume 'NAME'". */
+    const std::string &label() const;
+
+private:
+    struct Impl;
+    explicit Volume(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace dcvdb
+
+#endif

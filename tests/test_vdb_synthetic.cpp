@@ -1,0 +1,557 @@
+/*
+ * test_vdb_synthetic.cpp - the vdb shader on grids this test writes itself
+ * with OpenVDB, so every expected number is known in closed form: a linear
+ * field (trilinear interpolation reproduces it exactly), rotated and
+ * non-uniformly scaled transforms (bounds), voxel sizes (samples), maxima
+ * (majorant), the closure model, black-body emission, and every error.
+ *
+ *   test_vdb_synthetic PLUGIN.so SCRATCH_DIR
+ */
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <sys/stat.h> /* mkdir */
+
+#include <openvdb/openvdb.h>
+
+#include "../plugins/vdb/vdb_blackbody.h"
+#include "test_vdb_util.h"
+
+/* cmocka last: its skip() macro would clash with OpenVDB's headers. */
+#include <setjmp.h> /* cmocka needs these three first */
+#include <stdarg.h>
+#include <stddef.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+namespace {
+
+const char *plugin_path;
+std::string scratch;
+dc_context *ctx;
+const dc_shader_desc *shader;
+
+std::string path_of(const char *name) { return scratch + "/" + name; }
+
+void write_grids(const std::string &path, const openvdb::GridPtrVec &grids)
+{
+    openvdb::io::File file(path);
+    file.write(grids);
+    file.close();
+}
+
+/* The linear field every "linear" grid holds, in world coordinates. */
+/* Positive everywhere the tests look (the shader clamps negative density). */
+double field(const openvdb::Vec3d &w) { return 40.0 + 0.75 * w.x() - 0.5 * w.y() + 0.25 * w.z(); }
+
+/* An affine index-to-world transform with rotation and non-uniform scale:
+ * world = R * diag(s) * ijk + T, R a rotation about the axis (1, 2, 3). */
+struct Affine {
+    double m[3][3], t[3];
+    openvdb::Vec3d apply(const openvdb::Vec3d &p) const
+    {
+        openvdb::Vec3d w;
+        for (int r = 0; r < 3; ++r) w[r] = m[r][0] * p[0] + m[r][1] * p[1] + m[r][2] * p[2] + t[r];
+        return w;
+    }
+};
+
+Affine rotated_affine()
+{
+    const double axis[3] = {1 / std::sqrt(14.0), 2 / std::sqrt(14.0), 3 / std::sqrt(14.0)};
+    const double a = 0.7, c = std::cos(a), s = std::sin(a), scale[3] = {0.5, 1.25, 2.0};
+    const double x = axis[0], y = axis[1], z = axis[2];
+    /* Rodrigues' rotation matrix */
+    const double R[3][3] = {{c + x * x * (1 - c), x * y * (1 - c) - z * s, x * z * (1 - c) + y * s},
+                            {y * x * (1 - c) + z * s, c + y * y * (1 - c), y * z * (1 - c) - x * s},
+                            {z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)}};
+    Affine A;
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) A.m[r][k] = R[r][k] * scale[k];
+    A.t[0] = 1.5;
+    A.t[1] = -2.0;
+    A.t[2] = 0.25;
+    return A;
+}
+
+/* The same affine as an OpenVDB transform (OpenVDB multiplies row vectors:
+ * its matrix is the transpose of ours). */
+openvdb::math::Transform::Ptr to_openvdb(const Affine &A)
+{
+    openvdb::math::Mat4d M = openvdb::math::Mat4d::identity();
+    for (int r = 0; r < 3; ++r) {
+        for (int k = 0; k < 3; ++k) M(k, r) = A.m[r][k];
+        M(3, r) = A.t[r];
+    }
+    return openvdb::math::Transform::createLinearTransform(M);
+}
+
+/* A dense block of voxels [lo, hi] holding the linear field. */
+openvdb::FloatGrid::Ptr linear_grid(openvdb::math::Transform::Ptr xf, const openvdb::Coord &lo,
+                                    const openvdb::Coord &hi, const char *name)
+{
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    g->setTransform(xf);
+    g->setName(name);
+    auto acc = g->getAccessor();
+    for (int i = lo.x(); i <= hi.x(); ++i)
+        for (int j = lo.y(); j <= hi.y(); ++j)
+            for (int k = lo.z(); k <= hi.z(); ++k)
+                acc.setValue(openvdb::Coord(i, j, k),
+                             (float)field(xf->indexToWorld(openvdb::Vec3d(i, j, k))));
+    return g;
+}
+
+openvdb::FloatGrid::Ptr constant_block(double voxel, const openvdb::Coord &lo,
+                                       const openvdb::Coord &hi, float value, const char *name)
+{
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    g->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
+    g->setName(name);
+    g->fill(openvdb::CoordBBox(lo, hi), value, true);
+    g->tree().voxelizeActiveTiles();
+    return g;
+}
+
+int setup(void **)
+{
+    openvdb::initialize();
+    mkdir(scratch.c_str(), 0755);
+    const openvdb::Coord lo(-4, -3, -2), hi(8, 9, 10);
+    write_grids(path_of("linear.vdb"),
+                {linear_grid(openvdb::math::Transform::createLinearTransform(0.5), lo, hi,
+                             "density")});
+    write_grids(path_of("linear_rotated.vdb"),
+                {linear_grid(to_openvdb(rotated_affine()), lo, hi, "density")});
+
+    /* Double precision, same field. */
+    {
+        auto xf = openvdb::math::Transform::createLinearTransform(0.5);
+        openvdb::DoubleGrid::Ptr g = openvdb::DoubleGrid::create(0.0);
+        g->setTransform(xf);
+        g->setName("density");
+        auto acc = g->getAccessor();
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 8; ++j)
+                for (int k = 0; k < 8; ++k)
+                    acc.setValue(openvdb::Coord(i, j, k),
+                                 field(xf->indexToWorld(openvdb::Vec3d(i, j, k))));
+        write_grids(path_of("double.vdb"), {g});
+    }
+
+    /* Voxel size 0.5 and 0.25 over the same world box [0, 8)^3. */
+    write_grids(path_of("coarse.vdb"), {constant_block(0.5, {0, 0, 0}, {15, 15, 15}, 1.0f, "density")});
+    write_grids(path_of("fine.vdb"), {constant_block(0.25, {0, 0, 0}, {31, 31, 31}, 1.0f, "density")});
+
+    /* Non-uniform scale (1, 2, 4), no rotation. */
+    {
+        openvdb::FloatGrid::Ptr g = constant_block(1.0, {0, 0, 0}, {7, 7, 7}, 1.0f, "density");
+        openvdb::math::Mat4d M = openvdb::math::Mat4d::identity();
+        M(0, 0) = 1;
+        M(1, 1) = 2;
+        M(2, 2) = 4;
+        g->setTransform(openvdb::math::Transform::createLinearTransform(M));
+        write_grids(path_of("stretched.vdb"), {g});
+    }
+
+    /* A peak of 3.5 in a block of 1: the majorant. */
+    {
+        openvdb::FloatGrid::Ptr g = constant_block(1.0, {0, 0, 0}, {9, 9, 9}, 1.0f, "density");
+        g->tree().setValue(openvdb::Coord(4, 5, 6), 3.5f);
+        write_grids(path_of("peak.vdb"), {g});
+    }
+
+    /* Fire-like: a density, an emission and a temperature grid. */
+    write_grids(path_of("fire.vdb"),
+                {constant_block(1.0, {0, 0, 0}, {9, 9, 9}, 0.5f, "smoke"),
+                 constant_block(1.0, {0, 0, 0}, {9, 9, 9}, 2.0f, "flames"),
+                 constant_block(1.0, {-2, -2, -2}, {11, 11, 11}, 2.856f, "heat")});
+
+    /* Grids of the wrong kind, and an empty one. */
+    {
+        openvdb::Vec3SGrid::Ptr vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+        vel->setName("vel");
+        vel->tree().setValue(openvdb::Coord(1, 1, 1), openvdb::Vec3s(1, 2, 3));
+        openvdb::Int32Grid::Ptr ids = openvdb::Int32Grid::create(0);
+        ids->setName("ids");
+        ids->tree().setValue(openvdb::Coord(1, 1, 1), 7);
+        openvdb::FloatGrid::Ptr empty = openvdb::FloatGrid::create(0.0f);
+        empty->setName("empty");
+        write_grids(path_of("mixed.vdb"),
+                    {constant_block(1.0, {0, 0, 0}, {3, 3, 3}, 1.0f, "smoke"), vel, ids, empty});
+    }
+
+    /* Not a VDB file; a truncated one. */
+    {
+        FILE *f = std::fopen(path_of("not_a_vdb.vdb").c_str(), "w");
+        std::fputs("this is plain text, not an OpenVDB file\n", f);
+        std::fclose(f);
+        FILE *in = std::fopen(path_of("linear.vdb").c_str(), "rb");
+        std::vector<char> bytes(1 << 20);
+        size_t n = std::fread(bytes.data(), 1, bytes.size(), in);
+        std::fclose(in);
+        FILE *out = std::fopen(path_of("truncated.vdb").c_str(), "wb");
+        std::fwrite(bytes.data(), 1, n * 2 / 3, out);
+        std::fclose(out);
+    }
+
+    ctx = vdbt_context(plugin_path);
+    shader = vdbt_shader(ctx, "vdb");
+    return 0;
+}
+
+int teardown(void **)
+{
+    dc_context_destroy(ctx);
+    return 0;
+}
+
+/* Open fname with extra parameters; asserts success. */
+vdbt_instance open_ok(const std::string &fname, std::vector<vdbt_param> extra = {})
+{
+    extra.insert(extra.begin(), vdbt_param{"filename", fname.c_str()});
+    vdbt_instance inst;
+    dc_status st = vdbt_open(shader, extra.data(), (int)extra.size(), &inst);
+    if (st != DC_OK) fail_msg("init of %s failed: %s", fname.c_str(), vdbt_log());
+    return inst;
+}
+
+/* A deterministic point cloud inside the index box [lo, hi] of xf. */
+std::vector<openvdb::Vec3d> points_inside(const openvdb::math::Transform &xf, double lo, double hi,
+                                          int n)
+{
+    std::vector<openvdb::Vec3d> out;
+    uint32_t h = 12345u;
+    auto next = [&h]() {
+        h = h * 1664525u + 1013904223u;
+        return (h >> 8) * (1.0 / 16777216.0);
+    };
+    for (int i = 0; i < n; ++i) {
+        openvdb::Vec3d ijk(lo + (hi - lo) * next(), lo + (hi - lo) * next(), lo + (hi - lo) * next());
+        out.push_back(xf.indexToWorld(ijk));
+    }
+    return out;
+}
+
+/* Trilinear interpolation of a linear field is the field itself: the shader
+ * must return it to float precision at arbitrary points, on an axis-aligned
+ * and on a rotated, non-uniformly scaled grid. */
+void check_linear_field(const char *file, openvdb::math::Transform::Ptr xf)
+{
+    vdbt_instance inst = open_ok(path_of(file), {{"density_scale", "1"}});
+    /* interior: all 8 neighbours of every point lie in the block [-4,-3,-2]..[8,9,10] */
+    std::vector<openvdb::Vec3d> pts = points_inside(*xf, -1.99, 7.99, 2000);
+    std::vector<float> px, py, pz, st(pts.size());
+    for (auto &p : pts) {
+        px.push_back((float)p.x());
+        py.push_back((float)p.y());
+        pz.push_back((float)p.z());
+    }
+    vdbt_eval(&inst, (uint32_t)pts.size(), px.data(), py.data(), pz.data(), st.data(), nullptr,
+              nullptr);
+    double worst = 0.0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+        /* the field at the float point the shader actually received */
+        const double want = field(openvdb::Vec3d(px[i], py[i], pz[i]));
+        worst = std::max(worst, std::fabs(st[i] - want) / std::max(1.0, std::fabs(want)));
+    }
+    std::printf("  %s: worst relative error of trilinear vs linear field %.3g (%zu points)\n", file,
+                worst, pts.size());
+    /* a handful of float roundings: values, weights and the point itself */
+    assert_true(worst < 16 * FLT_EPSILON);
+    vdbt_close(&inst);
+}
+
+void test_trilinear_reproduces_linear_field(void **)
+{
+    check_linear_field("linear.vdb", openvdb::math::Transform::createLinearTransform(0.5));
+    check_linear_field("linear_rotated.vdb", to_openvdb(rotated_affine()));
+}
+
+/* Nearest returns the value of the voxel whose centre is closest. */
+void test_nearest_returns_voxel_values(void **)
+{
+    auto xf = openvdb::math::Transform::createLinearTransform(0.5);
+    vdbt_instance inst = open_ok(path_of("linear.vdb"), {{"interpolation", "nearest"}});
+    std::vector<openvdb::Vec3d> pts = points_inside(*xf, -2.4, 8.4, 500);
+    for (auto &p : pts) {
+        float x = (float)p.x(), y = (float)p.y(), z = (float)p.z(), st;
+        vdbt_eval(&inst, 1, &x, &y, &z, &st, nullptr, nullptr);
+        openvdb::Vec3d ijk = xf->worldToIndex(openvdb::Vec3d(x, y, z));
+        openvdb::Vec3d centre(std::floor(ijk.x() + 0.5), std::floor(ijk.y() + 0.5),
+                              std::floor(ijk.z() + 0.5));
+        const float want = (float)field(xf->indexToWorld(centre));
+        assert_float_equal(st, want, 0.0f);
+    }
+    vdbt_close(&inst);
+}
+
+/* A double grid is read and sampled like a float one. */
+void test_double_grid(void **)
+{
+    vdbt_instance inst = open_ok(path_of("double.vdb"));
+    float x = 1.3f, y = 2.1f, z = 0.9f, st; /* index (2.6, 4.2, 1.8): interior */
+    vdbt_eval(&inst, 1, &x, &y, &z, &st, nullptr, nullptr);
+    assert_float_equal(st, field(openvdb::Vec3d(x, y, z)), 1e-5);
+    vdbt_close(&inst);
+}
+
+/* Bounds: the 8 corners of the active index box, padded by 1 voxel
+ * (trilinear) or 0.5 (nearest), through the rotated, scaled transform. */
+void test_bounds_rotated_nonuniform(void **)
+{
+    const Affine A = rotated_affine();
+    for (int nearest = 0; nearest < 2; ++nearest) {
+        vdbt_instance inst =
+            open_ok(path_of("linear_rotated.vdb"), {{"interpolation", nearest ? "nearest" : "trilinear"}});
+        float lo[3], hi[3];
+        vdbt_bounds(&inst, lo, hi);
+        const double pad = nearest ? 0.5 : 1.0;
+        double want_lo[3] = {INFINITY, INFINITY, INFINITY}, want_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int c = 0; c < 8; ++c) {
+            openvdb::Vec3d ijk((c & 1) ? 8 + pad : -4 - pad, (c & 2) ? 9 + pad : -3 - pad,
+                               (c & 4) ? 10 + pad : -2 - pad);
+            openvdb::Vec3d w = A.apply(ijk);
+            for (int k = 0; k < 3; ++k) {
+                want_lo[k] = std::min(want_lo[k], w[k]);
+                want_hi[k] = std::max(want_hi[k], w[k]);
+            }
+        }
+        for (int k = 0; k < 3; ++k) {
+            assert_true(lo[k] <= want_lo[k] && lo[k] > want_lo[k] - 1e-4);
+            assert_true(hi[k] >= want_hi[k] && hi[k] < want_hi[k] + 1e-4);
+        }
+        vdbt_close(&inst);
+    }
+}
+
+/* One sample per voxel crossed: halving the voxel doubles the count, in any
+ * direction, with unnormalised directions, scaled by 1 / step_scale. */
+void test_samples_follow_voxel_size(void **)
+{
+    vdbt_instance coarse = open_ok(path_of("coarse.vdb"));
+    vdbt_instance fine = open_ok(path_of("fine.vdb"));
+    vdbt_instance fine_half = open_ok(path_of("fine.vdb"), {{"step_scale", "0.5"}});
+    const float org[3] = {0, 0, 0}, x[3] = {1, 0, 0}, x3[3] = {3, 0, 0};
+    const float diag[3] = {0.6f, 0.0f, 0.8f};
+    assert_int_equal(vdbt_samples(&coarse, org, x, 0.0f, 8.0f), 16); /* 8 / 0.5 */
+    assert_int_equal(vdbt_samples(&fine, org, x, 0.0f, 8.0f), 32);   /* 8 / 0.25 */
+    assert_int_equal(vdbt_samples(&fine, org, x3, 0.0f, 1.0f), 12);  /* length 3 */
+    assert_int_equal(vdbt_samples(&coarse, org, diag, 1.0f, 6.0f), 10);
+    assert_int_equal(vdbt_samples(&fine, org, diag, 1.0f, 6.0f), 20);
+    assert_int_equal(vdbt_samples(&fine_half, org, x, 0.0f, 8.0f), 64);
+    assert_int_equal(vdbt_samples(&coarse, org, x, 2.0f, 2.1f), 1); /* never 0 */
+    vdbt_close(&coarse);
+    vdbt_close(&fine);
+    vdbt_close(&fine_half);
+
+    /* voxel (1, 2, 4): 8 world units are 8, 4 and 2 voxels along x, y, z */
+    vdbt_instance st = open_ok(path_of("stretched.vdb"));
+    const float y[3] = {0, 1, 0}, z[3] = {0, 0, 1};
+    assert_int_equal(vdbt_samples(&st, org, x, 0.0f, 8.0f), 8);
+    assert_int_equal(vdbt_samples(&st, org, y, 0.0f, 8.0f), 4);
+    assert_int_equal(vdbt_samples(&st, org, z, 0.0f, 8.0f), 2);
+    float lo[3], hi[3];
+    vdbt_bounds(&st, lo, hi); /* index [0,7] padded by 1: [-1, 8] times the scale */
+    assert_float_equal(lo[1], -2.0f, 1e-5);
+    assert_float_equal(hi[2], 32.0f, 1e-5);
+    vdbt_close(&st);
+}
+
+/* The majorant is the grid max times density_scale, and bounds every
+ * sample. */
+void test_majorant(void **)
+{
+    vdbt_instance inst = open_ok(path_of("peak.vdb"), {{"density_scale", "2"}});
+    const float org[3] = {0, 0, 0}, dir[3] = {1, 0, 0};
+    const float m = vdbt_majorant(&inst, org, dir, 0.0f, 10.0f);
+    assert_float_equal(m, 7.0f, 0.0f);
+    auto xf = openvdb::math::Transform::createLinearTransform(1.0);
+    std::vector<openvdb::Vec3d> pts = points_inside(*xf, -1.0, 10.0, 3000);
+    float peak = 0.0f;
+    for (auto &p : pts) {
+        float x = (float)p.x(), y = (float)p.y(), z = (float)p.z(), st;
+        vdbt_eval(&inst, 1, &x, &y, &z, &st, nullptr, nullptr);
+        assert_true(st <= m);
+        peak = std::max(peak, st);
+    }
+    float x = 4, y = 5, z = 6, st; /* the peak voxel's centre */
+    vdbt_eval(&inst, 1, &x, &y, &z, &st, nullptr, nullptr);
+    assert_float_equal(st, 7.0f, 0.0f);
+    vdbt_close(&inst);
+}
+
+/* sigma_s = albedo sigma_t, sigma_a = (1 - albedo) sigma_t, g passed on;
+ * emission = scale * colour * value; the temperature tints it with the
+ * black-body hue (CIE illuminant A at 2856 K) at unchanged luminance. */
+void test_closure_and_emission(void **)
+{
+    vdbt_instance inst = open_ok(path_of("fire.vdb"), {{"density_grid", "smoke"},
+                                                       {"density_scale", "4"},
+                                                       {"albedo", "0.2,0.5,0.9"},
+                                                       {"g", "0.3"},
+                                                       {"emission_grid", "flames"},
+                                                       {"emission_scale", "3"},
+                                                       {"emission_color", "1,0.5,0.25"}});
+    float x = 4.5f, y = 4.5f, z = 4.5f, st, ss[3], le[3];
+    vdbt_eval(&inst, 1, &x, &y, &z, &st, ss, le);
+    assert_float_equal(st, 2.0f, 1e-6); /* 0.5 * 4 */
+    assert_float_equal(ss[0], 0.4f, 1e-6);
+    assert_float_equal(ss[1], 1.0f, 1e-6);
+    assert_float_equal(ss[2], 1.8f, 1e-6);
+    assert_float_equal(le[0], 6.0f, 1e-6); /* 2 * 3 * colour */
+    assert_float_equal(le[1], 3.0f, 1e-6);
+    assert_float_equal(le[2], 1.5f, 1e-6);
+    vdbt_close(&inst);
+
+    inst = open_ok(path_of("fire.vdb"), {{"density_grid", ""},
+                                         {"emission_grid", "flames"},
+                                         {"temperature_grid", "heat"},
+                                         {"temperature_scale", "1000"}});
+    vdbt_eval(&inst, 1, &x, &y, &z, &st, ss, le);
+    assert_float_equal(st, 0.0f, 0.0f);
+    /* linear Rec.709 to XYZ (IEC 61966-2-1), computed here independently */
+    const double X = 0.4124564 * le[0] + 0.3575761 * le[1] + 0.1804375 * le[2];
+    const double Y = 0.2126729 * le[0] + 0.7151522 * le[1] + 0.0721750 * le[2];
+    const double Z = 0.0193339 * le[0] + 0.1191920 * le[1] + 0.9503041 * le[2];
+    std::printf("  2856 K emission: xy = (%.4f, %.4f), Y = %.4f\n", X / (X + Y + Z),
+                Y / (X + Y + Z), Y);
+    assert_float_equal(Y, 2.0, 2e-3); /* the flames value: hue only */
+    assert_float_equal(X / (X + Y + Z), 0.44757, 3e-3); /* CIE illuminant A */
+    assert_float_equal(Y / (X + Y + Z), 0.40745, 3e-3);
+    vdbt_close(&inst);
+}
+
+/* The black body's chromaticity against tabulated points of the Planckian
+ * locus (CIE 15:2004, CIE 1931 2-degree observer). The colour matching
+ * functions are a fit, least accurate in the deep red: 1500 K gets 0.006. */
+void test_blackbody_locus(void **)
+{
+    struct { double kelvin, x, y, tol; } locus[] = {
+        {1500, 0.5857, 0.3931, 6e-3}, {2856, 0.4476, 0.4074, 3e-3}, {4000, 0.3805, 0.3768, 2e-3},
+        {6500, 0.3135, 0.3237, 2e-3}, {10000, 0.2807, 0.2884, 2e-3}};
+    for (auto &l : locus) {
+        double xyz[3];
+        vdb_blackbody_xyz(l.kelvin, xyz);
+        const double s = xyz[0] + xyz[1] + xyz[2];
+        assert_float_equal(xyz[0] / s, l.x, l.tol);
+        assert_float_equal(xyz[1] / s, l.y, l.tol);
+        /* the table agrees with the direct evaluation */
+        vdb_blackbody_table table;
+        vdb_blackbody_table_init(&table);
+        float direct[3], looked_up[3];
+        vdb_blackbody_rgb(l.kelvin + 12.5, direct);
+        vdb_blackbody_table_rgb(&table, (float)(l.kelvin + 12.5), looked_up);
+        for (int c = 0; c < 3; ++c) assert_float_equal(looked_up[c], direct[c], 2e-3);
+    }
+}
+
+/* Every bad input: a non-OK status and a message naming what is wrong. */
+void expect_error(std::vector<vdbt_param> params, dc_status want, std::vector<const char *> words)
+{
+    vdbt_instance inst;
+    const dc_status st = vdbt_open(shader, params.data(), (int)params.size(), &inst);
+    std::printf("  [%s] %s", dc_status_string(st), vdbt_log());
+    assert_int_equal(st, want);
+    assert_null(inst.data);
+    for (const char *w : words)
+        if (!std::strstr(vdbt_log(), w)) fail_msg("message lacks '%s': %s", w, vdbt_log());
+}
+
+void test_errors(void **)
+{
+    const std::string missing = path_of("no_such_file.vdb"), text = path_of("not_a_vdb.vdb"),
+                      mixed = path_of("mixed.vdb"), trunc = path_of("truncated.vdb"),
+                      lin = path_of("linear.vdb");
+    expect_error({}, DC_ERROR_INVALID_ARGUMENT, {"filename", "empty"});
+    expect_error({{"filename", missing.c_str()}}, DC_ERROR_IO,
+                 {missing.c_str(), "No such file"});
+    expect_error({{"filename", scratch.c_str()}}, DC_ERROR_IO, {"not a regular file"});
+    expect_error({{"filename", text.c_str()}}, DC_ERROR_IO, {text.c_str(), "not a readable VDB"});
+    expect_error({{"filename", trunc.c_str()}}, DC_ERROR_IO, {"cannot read grid 'density'"});
+    expect_error({{"filename", mixed.c_str()}}, DC_ERROR_INVALID_ARGUMENT,
+                 {"density_grid 'density' is not in", "smoke (float)", "vel (vec3s)",
+                  "ids (int32)", "empty (float)"});
+    expect_error({{"filename", mixed.c_str()}, {"density_grid", "vel"}}, DC_ERROR_INVALID_ARGUMENT,
+                 {"grid 'vel'", "vec3s", "scalar"});
+    expect_error({{"filename", mixed.c_str()}, {"density_grid", "ids"}}, DC_ERROR_INVALID_ARGUMENT,
+                 {"grid 'ids'", "int32"});
+    expect_error({{"filename", mixed.c_str()}, {"density_grid", "empty"}},
+                 DC_ERROR_INVALID_ARGUMENT, {"grid 'empty'", "no active voxels"});
+    expect_error({{"filename", mixed.c_str()}, {"density_grid", "smoke"}, {"emission_grid", "fire"}},
+                 DC_ERROR_INVALID_ARGUMENT, {"emission_grid 'fire' is not in"});
+    expect_error({{"filename", lin.c_str()}, {"interpolation", "cubic"}}, DC_ERROR_INVALID_ARGUMENT,
+                 {"interpolation 'cubic'", "trilinear"});
+    expect_error({{"filename", lin.c_str()}, {"density_grid", ""}}, DC_ERROR_INVALID_ARGUMENT,
+                 {"nothing to render"});
+    expect_error({{"filename", lin.c_str()}, {"temperature_grid", "density"}},
+                 DC_ERROR_INVALID_ARGUMENT, {"temperature_grid", "emission_grid is empty"});
+}
+
+/* Through the public API: a failed commit names the volume and the shader's
+ * reason, and the same context commits once the parameter is fixed. */
+void test_context_stays_usable(void **)
+{
+    dc_context *c = vdbt_context(plugin_path);
+    dc_volume *vol = NULL;
+    assert_int_equal(dc_volume_create(c, "vdb", &vol), DC_OK);
+    assert_int_equal(dc_volume_set_name(vol, "puff"), DC_OK);
+    const std::string missing = path_of("missing.vdb"), good = path_of("coarse.vdb");
+    assert_int_equal(dc_volume_set_string(vol, "filename", missing.c_str()), DC_OK);
+    assert_int_equal(dc_context_commit(c), DC_ERROR_PLUGIN_FAILED);
+    const char *msg = dc_context_last_error_message(c);
+    std::printf("  commit: %s\n", msg);
+    assert_non_null(std::strstr(msg, "puff"));
+    assert_non_null(std::strstr(msg, "missing.vdb"));
+    assert_int_equal(dc_volume_set_string(vol, "filename", good.c_str()), DC_OK);
+    assert_int_equal(dc_volume_set_float(vol, "density_scale", 0.25f), DC_OK);
+    assert_int_equal(dc_context_commit(c), DC_OK);
+
+    /* A ray along x through the block [-0.5, 8) at density 1 * 0.25:
+     * optical depth 0.25 * 8 plus the trilinear ramps at both faces, which
+     * add 0.25 * 0.5 each side minus the same inside: exactly 0.25 * 8. */
+    dc_segments *seg = NULL;
+    assert_int_equal(dc_segments_create(c, &seg), DC_OK);
+    dc_march_options opt;
+    dc_march_options_init(&opt);
+    opt.jitter = DC_JITTER_MIDPOINT;
+    opt.step_rate = 8.0f;
+    dc_ray ray = {{-5.0f, 3.6f, 4.1f}, {1.0f, 0.0f, 0.0f}, 0.0f, 20.0f, 0.0f, 1u};
+    assert_int_equal(dc_march(c, &ray, &opt, seg), DC_OK);
+    float tau[3];
+    dc_segments_optical_depth(seg, 20.0f, tau);
+    std::printf("  optical depth through the block: %.6f (exact 2)\n", tau[0]);
+    assert_float_equal(tau[0], 2.0f, 1e-3);
+    dc_segments_destroy(seg);
+    dc_context_destroy(c);
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: %s PLUGIN.so SCRATCH_DIR\n", argv[0]);
+        return 2;
+    }
+    plugin_path = argv[1];
+    scratch = argv[2];
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_trilinear_reproduces_linear_field),
+        cmocka_unit_test(test_nearest_returns_voxel_values),
+        cmocka_unit_test(test_double_grid),
+        cmocka_unit_test(test_bounds_rotated_nonuniform),
+        cmocka_unit_test(test_samples_follow_voxel_size),
+        cmocka_unit_test(test_majorant),
+        cmocka_unit_test(test_closure_and_emission),
+        cmocka_unit_test(test_blackbody_locus),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_context_stays_usable),
+    };
+    return cmocka_run_group_tests_name("vdb_synthetic", tests, setup, teardown);
+}
