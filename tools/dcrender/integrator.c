@@ -4,8 +4,8 @@
  * A ray finds its first surface, then dc_estimate() gives the volumes'
  * single-scattered and emitted radiance over [0, t_hit] and their
  * transmittance, which multiplies what lies behind (the surface's radiance
- * or the background). Volume points are lit by one light chosen uniformly
- * per light sample (volume_light); surface points by every light, each with
+ * or the background). Volume points are lit by one light per light sample,
+ * chosen in proportion to its unshadowed radiance (volume_light); surface points by every light, each with
  * a shadow ray through dc_transmittance.
  *
  * Multiple scattering: while bounces remain, one scatter distance is drawn
@@ -27,21 +27,37 @@
 
 #define INV_PI_F 0.318309886183791f
 
-/* dc_light_fn: sample one light, chosen uniformly, at a volume point. */
+/* dc_light_fn: sample one light at a volume point, chosen with probability
+ * proportional to the radiance it would bring unshadowed, so that a faint
+ * fill light does not take half the samples of a bright key. */
 static int volume_light(void *user, const float P[3], const float u[3], dc_light_sample *out)
 {
     const scene *sc = (const scene *)user;
-    int n = sc->light_count;
-    if (n == 0) return 0;
-    int i = (int)(u[0] * (float)n);
-    if (i >= n) i = n - 1;
     vec3 p = v3_load(P);
-    light_ray lr;
-    if (!light_sample(&sc->lights[i], p, u[1], u[2], &lr)) return 0;
-    if (geometry_occluded(sc, p, lr.dir, geometry_offset(p), lr.distance)) return 0;
-    v3_store(lr.dir, out->dir);
-    out->distance = lr.distance;
-    v3_store(v3_scale(lr.radiance, (float)n), out->radiance); /* / pdf of the choice */
+    light_ray samples[SCENE_MAX_LIGHTS];
+    float weight[SCENE_MAX_LIGHTS], total = 0.0f;
+    int n = sc->light_count;
+    for (int i = 0; i < n; ++i) {
+        weight[i] = light_sample(&sc->lights[i], p, u[1], u[2], &samples[i])
+                        ? v3_avg(samples[i].radiance)
+                        : 0.0f;
+        total += weight[i];
+    }
+    if (!(total > 0.0f)) return 0;
+    /* Invert the discrete CDF at u[0]; fall back to the last light with weight. */
+    float target = u[0] * total, acc = 0.0f;
+    int chosen = -1;
+    for (int i = 0; i < n; ++i) {
+        if (weight[i] <= 0.0f) continue;
+        chosen = i;
+        acc += weight[i];
+        if (target < acc) break;
+    }
+    const light_ray *lr = &samples[chosen];
+    if (geometry_occluded(sc, p, lr->dir, geometry_offset(p), lr->distance)) return 0;
+    v3_store(lr->dir, out->dir);
+    out->distance = lr->distance;
+    v3_store(v3_scale(lr->radiance, total / weight[chosen]), out->radiance); /* / choice pdf */
     return 1;
 }
 
@@ -87,11 +103,11 @@ void tracer_destroy(tracer *tr)
 
 void tracer_stats(const tracer *tr, dc_stats *out) { dc_segments_stats(tr->seg, out); }
 
-static dc_status radiance(tracer *tr, vec3 org, vec3 dir, uint64_t seed, int bounce,
+static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t seed, int bounce,
                           int mirror_depth, camera_sample *out);
 
-/* Transmittance of the volumes from p along dir over [0, distance]. */
-static dc_status shadow_transmittance(tracer *tr, vec3 p, vec3 dir, float distance,
+/* Transmittance of the volumes from p along dir over [tmin, distance]. */
+static dc_status shadow_transmittance(tracer *tr, vec3 p, vec3 dir, float tmin, float distance,
                                       uint64_t seed, vec3 *T)
 {
     *T = v3(1, 1, 1);
@@ -99,7 +115,7 @@ static dc_status shadow_transmittance(tracer *tr, vec3 p, vec3 dir, float distan
     dc_ray ray;
     v3_store(p, ray.org);
     v3_store(dir, ray.dir);
-    ray.tmin = 0.0f;
+    ray.tmin = tmin;
     ray.tmax = distance;
     ray.time = 0.0f;
     ray.seed = seed;
@@ -110,14 +126,17 @@ static dc_status shadow_transmittance(tracer *tr, vec3 p, vec3 dir, float distan
 }
 
 /* Radiance leaving a surface point toward -dir: emission, direct light on
- * the diffuse part, the reflection on the mirror part. */
+ * the diffuse part, the reflection on the mirror part. Rays leave from the
+ * hit point itself and start a small distance along (tmin = eps) to escape
+ * the surface; moving the point instead would bias the lighting. */
 static dc_status shade_surface(tracer *tr, const surface_hit *h, vec3 dir, uint64_t seed,
                                int bounce, int mirror_depth, vec3 *out)
 {
     const scene *sc = tr->sc;
     const surface *s = &sc->surfaces[h->surface];
     vec3 L = s->emission;
-    vec3 p = v3_madd(h->point, h->normal, geometry_offset(h->point));
+    vec3 p = h->point;
+    float eps = geometry_offset(p);
     if (v3_max(s->diffuse) > 0.0f) {
         vec3 irradiance = v3(0, 0, 0);
         for (int i = 0; i < sc->light_count; ++i) {
@@ -127,10 +146,10 @@ static dc_status shade_surface(tracer *tr, const surface_hit *h, vec3 dir, uint6
             if (!light_sample(&sc->lights[i], p, u1, u2, &lr)) continue;
             float cos_i = v3_dot(h->normal, lr.dir);
             if (cos_i <= 0.0f) continue;
-            if (geometry_occluded(sc, p, lr.dir, 0.0f, lr.distance)) continue;
+            if (!(lr.distance > eps) || geometry_occluded(sc, p, lr.dir, eps, lr.distance)) continue;
             vec3 T;
-            dc_status st = shadow_transmittance(
-                tr, p, lr.dir, lr.distance, rng_child_seed(seed, RNG_CHILD_SHADOW, (uint32_t)i), &T);
+            dc_status st = shadow_transmittance(tr, p, lr.dir, eps, lr.distance,
+                                                rng_child_seed(seed, RNG_CHILD_SHADOW, (uint32_t)i), &T);
             if (st != DC_OK) return st;
             irradiance = v3_add(irradiance, v3_scale(v3_mul(lr.radiance, T), cos_i));
         }
@@ -139,7 +158,7 @@ static dc_status shade_surface(tracer *tr, const surface_hit *h, vec3 dir, uint6
     if (v3_max(s->mirror) > 0.0f && mirror_depth < sc->integrator.max_mirror_depth) {
         vec3 r = v3_madd(dir, h->normal, -2.0f * v3_dot(dir, h->normal));
         camera_sample reflected;
-        dc_status st = radiance(tr, p, r, rng_child_seed(seed, RNG_CHILD_MIRROR, 0), bounce,
+        dc_status st = radiance(tr, p, r, eps, rng_child_seed(seed, RNG_CHILD_MIRROR, 0), bounce,
                                 mirror_depth + 1, &reflected);
         if (st != DC_OK) return st;
         L = v3_add(L, v3_mul(s->mirror, reflected.radiance));
@@ -181,12 +200,12 @@ static dc_status continue_path(tracer *tr, const dc_ray *ray, const dc_estimate_
     return DC_OK;
 }
 
-static dc_status radiance(tracer *tr, vec3 org, vec3 dir, uint64_t seed, int bounce,
+static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t seed, int bounce,
                           int mirror_depth, camera_sample *out)
 {
     const scene *sc = tr->sc;
     surface_hit hit;
-    int has_hit = geometry_intersect(sc, org, dir, 0.0f, INFINITY, &hit);
+    int has_hit = geometry_intersect(sc, org, dir, tmin, INFINITY, &hit);
     vec3 L = v3(0, 0, 0), T = v3(1, 1, 1);
     continuation next = {0, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     if (sc->volume_count > 0) {
@@ -194,7 +213,7 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, uint64_t seed, int bou
         dc_ray ray;
         v3_store(org, ray.org);
         v3_store(dir, ray.dir);
-        ray.tmin = 0.0f;
+        ray.tmin = tmin;
         ray.tmax = has_hit ? hit.t : INFINITY;
         ray.time = 0.0f;
         ray.seed = seed;
@@ -217,8 +236,9 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, uint64_t seed, int bou
     L = v3_add(L, v3_mul(T, behind));
     if (next.valid) {
         camera_sample in;
-        dc_status st = radiance(tr, next.org, next.dir, rng_child_seed(seed, RNG_CHILD_BOUNCE, 0),
-                                bounce + 1, mirror_depth, &in);
+        dc_status st = radiance(tr, next.org, next.dir, 0.0f,
+                                rng_child_seed(seed, RNG_CHILD_BOUNCE, 0), bounce + 1,
+                                mirror_depth, &in);
         if (st != DC_OK) return st;
         L = v3_add(L, v3_mul(next.weight, in.radiance));
     }
@@ -229,5 +249,5 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, uint64_t seed, int bou
 
 dc_status trace_camera_ray(tracer *tr, vec3 org, vec3 dir, uint64_t seed, camera_sample *out)
 {
-    return radiance(tr, org, dir, seed, 0, 0, out);
+    return radiance(tr, org, dir, 0.0f, seed, 0, 0, out);
 }

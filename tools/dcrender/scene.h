@@ -36,6 +36,9 @@ typedef struct film {
 
 /*==== Lights ==============================================================*/
 
+/* Volume points choose among every light per sample: keep that loop short. */
+#define SCENE_MAX_LIGHTS 64
+
 typedef enum light_kind { LIGHT_POINT, LIGHT_SPOT, LIGHT_DISTANT, LIGHT_SPHERE } light_kind;
 
 typedef struct light {

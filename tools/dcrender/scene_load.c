@@ -567,6 +567,8 @@ static int load_document(loader *ld, const json_t *root, const scene_load_option
         return -1;
     size_t nl = lights ? json_array_size(lights) : 0;
     size_t ns = surfaces ? json_array_size(surfaces) : 0;
+    if (nl > SCENE_MAX_LIGHTS)
+        return jr_fail(r, "lights", "%zu lights: at most %d are supported", nl, SCENE_MAX_LIGHTS);
     sc->lights = calloc(nl ? nl : 1, sizeof *sc->lights);
     sc->surfaces = calloc(ns ? ns : 1, sizeof *sc->surfaces);
     if (!sc->lights || !sc->surfaces) return jr_fail(r, "scene", "out of memory");
