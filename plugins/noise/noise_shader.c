@@ -206,7 +206,10 @@ static uint32_t noise_samples(const dc_interval_args *args)
     const noise_cloud *n = (const noise_cloud *)args->instance;
     const float *d = args->dir;
     const float length = (args->t1 - args->t0) * sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    const float count = ceilf(NOISE_SAMPLES_PER_WAVELENGTH * length / n->finest_wavelength);
+    /* The slack keeps a count that is whole in exact arithmetic (a chord
+     * through the centre) from rounding up because of float rounding. */
+    const float count =
+        ceilf(NOISE_SAMPLES_PER_WAVELENGTH * length / n->finest_wavelength * (1.0f - 1e-5f));
     if (!(count >= 1.0f)) return 1; /* also catches NaN */
     return count > (float)NOISE_MAX_SAMPLES ? NOISE_MAX_SAMPLES : (uint32_t)count;
 }

@@ -126,7 +126,9 @@ static uint32_t template_samples(const dc_interval_args *args)
     const template_sphere *s = (const template_sphere *)args->instance;
     const float *d = args->dir;
     const float length = (args->t1 - args->t0) * sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    const float n = ceilf(TEMPLATE_STEPS_PER_RADIUS * length / s->radius);
+    /* (1 - 1e-5): a whole count must not round up to one more step because
+     * the interval ends carry float rounding. */
+    const float n = ceilf(TEMPLATE_STEPS_PER_RADIUS * length / s->radius * (1.0f - 1e-5f));
     return n >= 1.0f ? (uint32_t)n : 1u;
 }
 
