@@ -163,7 +163,7 @@ check-install: lib
 	  echo "install: pkg-config does not find the staged decoupled.pc" >&2; \
 	elif [ "$$(PKG_CONFIG_LIBDIR=$$stage/usr/lib/pkgconfig pkg-config --modversion decoupled)" != "$(VERSION)" ]; then \
 	  echo "install: the staged decoupled.pc does not carry version $(VERSION)" >&2; \
-	elif ! $(CC) $(CSTD) $(WARN) -o $(BUILD)/tests/install/test_installed tests/test_installed.c $$flags; then \
+	elif ! $(CC) $(CSTD) $(WARN) -o $(BUILD)/tests/install/test_installed tests/test_installed.c $$flags -lm; then \
 	  echo "install: tests/test_installed.c does not build with: $$flags" >&2; \
 	elif ! LD_LIBRARY_PATH=$$stage/usr/lib $(BUILD)/tests/install/test_installed $$stage/usr/lib; then \
 	  echo "install: the program built against the staged install failed" >&2; \

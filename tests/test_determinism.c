@@ -11,6 +11,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <cmocka.h>
 
@@ -214,6 +215,80 @@ static void test_two_threads_match_one(void **state)
     dc_context_destroy(ctx);
 }
 
+/*==== Thread-unsafe shaders ================================================*/
+
+/* A shader that notices when two threads are inside its callbacks at once:
+ * each call sits in eval() for a while to widen the window. */
+static int unsafe_inside, unsafe_overlaps;
+
+static dc_status unsafe_init(const dc_init_args *args)
+{
+    *args->instance = NULL;
+    return DC_OK;
+}
+
+static dc_status unsafe_bounds(const dc_bounds_args *args)
+{
+    for (int k = 0; k < 3; ++k) args->lower[k] = -1.0f, args->upper[k] = 1.0f;
+    return DC_OK;
+}
+
+static uint32_t unsafe_samples(const dc_interval_args *args)
+{
+    (void)args;
+    return 4;
+}
+
+static void unsafe_eval(const dc_eval_args *args)
+{
+    if (__atomic_add_fetch(&unsafe_inside, 1, __ATOMIC_SEQ_CST) > 1)
+        __atomic_add_fetch(&unsafe_overlaps, 1, __ATOMIC_SEQ_CST);
+    const struct timespec nap = {0, 20000}; /* 20 us */
+    nanosleep(&nap, NULL);
+    for (uint32_t i = 0; i < args->count; ++i) args->out.sigma_s[0][i] = 0.5f;
+    __atomic_sub_fetch(&unsafe_inside, 1, __ATOMIC_SEQ_CST);
+}
+
+static dc_status unsafe_majorant(const dc_interval_args *args, float *out)
+{
+    (void)args;
+    *out = 0.5f;
+    return DC_OK;
+}
+
+static int unsafe_overlaps_with(uint32_t flags)
+{
+    const dc_shader_desc sh = {DC_ABI_HEADER(dc_shader_desc), "unsafe_probe", NULL, flags, NULL, 0, unsafe_init,
+                               NULL, unsafe_bounds, unsafe_samples, unsafe_eval, unsafe_majorant};
+    const dc_shader_desc *const list[] = {&sh};
+    const dc_plugin_desc plugin = {DC_ABI_HEADER(dc_plugin_desc), "unsafe", "1.0.0", list, 1};
+    dc_context *ctx = dct_context_new(NULL);
+    assert_int_equal(dc_context_register_plugin(ctx, &plugin, NULL), DC_OK);
+    dc_volume *vol = NULL;
+    assert_int_equal(dc_volume_create(ctx, "unsafe_probe", &vol), DC_OK);
+    assert_int_equal(dc_context_commit(ctx), DC_OK);
+    unsafe_inside = unsafe_overlaps = 0;
+    ray_result *r0 = calloc(N_RAYS, sizeof *r0), *r1 = calloc(N_RAYS, sizeof *r1);
+    assert_true(r0 && r1);
+    worker w[2];
+    run_threads(ctx, r0, r1, 1, w);
+    free(r0);
+    free(r1);
+    dc_context_destroy(ctx);
+    return unsafe_overlaps;
+}
+
+/* DC_SHADER_THREAD_UNSAFE: the host never lets two threads into the shader
+ * at once (without the flag the same load overlaps, shown for scale). */
+static void test_thread_unsafe_shader_is_serialized(void **state)
+{
+    (void)state;
+    int with_flag = unsafe_overlaps_with(DC_SHADER_THREAD_UNSAFE);
+    int without = unsafe_overlaps_with(0u);
+    print_message("concurrent eval() calls: %d with DC_SHADER_THREAD_UNSAFE, %d without\n", with_flag, without);
+    assert_int_equal(with_flag, 0);
+}
+
 /*==== Random numbers =======================================================*/
 
 static void test_random_uniform_is_a_pure_function(void **state)
@@ -245,6 +320,7 @@ int main(void)
         cmocka_unit_test(test_same_seed_same_bits),
         cmocka_unit_test(test_buffer_history_does_not_leak),
         cmocka_unit_test(test_two_threads_match_one),
+        cmocka_unit_test(test_thread_unsafe_shader_is_serialized),
         cmocka_unit_test(test_random_uniform_is_a_pure_function),
     };
     return cmocka_run_group_tests_name("determinism", tests, NULL, NULL);

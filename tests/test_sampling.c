@@ -297,24 +297,27 @@ static void test_sample_is_the_monotone_inverse_cdf(void **state)
 {
     (void)state;
     scene s = chromatic_slab();
-    float last = -1.0f;
-    int worst_i = -1;
-    double worst = 0.0;
     enum { N = 4096 };
+    float last = -1.0f, first_t = -1.0f;
+    double worst = 0.0, worst_u = 0.0, drop_u = -1.0, drop_t = 0.0, drop_before = 0.0;
     for (int i = 0; i < N; ++i) {
         float u = (float)(i + 0.5) / N;
         dc_distance_sample ds;
         assert_int_equal(dc_segments_sample_distance(s.seg, u, &ds), DC_OK);
-        if (ds.t < last) fail_msg("t(u) decreases: t(%.6f) = %.6f < %.6f just before", u, ds.t, last);
+        if (ds.t < last && drop_u < 0.0) drop_u = u, drop_t = ds.t, drop_before = last;
         last = ds.t;
         double err = fabs(slab_cdf(ds.t) - u);
-        if (err > worst) worst = err, worst_i = i;
+        if (err > worst) worst = err, worst_u = u;
     }
-    if (worst > 1e-5) fail_msg("|F(t(u)) - u| = %.3g at u = %.6f", worst, (worst_i + 0.5) / N);
-    dc_distance_sample first;
-    assert_int_equal(dc_segments_sample_distance(s.seg, 0.0f, &first), DC_OK);
-    DCT_ASSERT_CLOSE(first.t, 2.0, 0.0, 1e-5);
-    scene_free(&s);
+    dc_distance_sample ds0;
+    assert_int_equal(dc_segments_sample_distance(s.seg, 0.0f, &ds0), DC_OK);
+    first_t = ds0.t;
+    scene_free(&s); /* before any failure: keeps the leak checker quiet */
+    if (drop_u >= 0.0 || worst > 1e-5)
+        fail_msg("t(u) is not the inverse CDF: max |F(t(u)) - u| = %.3g at u = %.6f; first decrease: "
+                 "t(%.6f) = %.6f after %.6f",
+                 worst, worst_u, drop_u, drop_t, drop_before);
+    DCT_ASSERT_CLOSE(first_t, 2.0, 0.0, 1e-5);
 }
 
 /* What a drawn sample carries is exact at its t: pdf, T, coefficients and
