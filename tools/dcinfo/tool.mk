@@ -5,7 +5,7 @@ DCINFO      := $(BUILD)/bin/dcinfo
 DCINFO_SRCS := $(wildcard tools/dcinfo/*.c)
 DCINFO_OBJS := $(patsubst tools/dcinfo/%.c,$(BUILD)/obj/tools/dcinfo/%.o,$(DCINFO_SRCS))
 TOOLS += $(DCINFO)
-DEPS_PACKAGES += libjansson-dev
+DEPS_PACKAGES += libjansson-dev pkg-config
 
 # Resolved when a recipe runs, so `make deps` works before jansson is there.
 DCINFO_JANSSON_CHECK = pkg-config --exists jansson || { echo "dcinfo: jansson not found \
