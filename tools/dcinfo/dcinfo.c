@@ -73,8 +73,9 @@ int main(int argc, char **argv)
         return 1;
     }
     const int rc = json ? dcinfo_print_json(stdout, plugin) : dcinfo_print_text(stdout, plugin);
-    if (rc != 0 || fflush(stdout) != 0) {
-        if (!json) fprintf(stderr, "dcinfo: could not write the listing of '%s'\n", plugin_arg);
+    const int write_failed = fflush(stdout) != 0 || ferror(stdout);
+    if (write_failed) fprintf(stderr, "dcinfo: could not write the listing of '%s'\n", plugin_arg);
+    if (rc != 0 || write_failed) {
         dc_context_destroy(ctx);
         return 1;
     }
