@@ -6,6 +6,7 @@
 #   check-plugins-dcinfo   build/bin/dcinfo on real and fixture plugins, text and JSON
 #   check-plugins-shaders  ramp against its closed form, noise at r and 2r, the
 #                          template sphere, homogeneous plugin = built-in bit for bit
+#   check-asan-plugins-*   load and shaders again against the ASan/UBSan library
 #
 # The broken plugins of tests/broken_plugins/ build to
 # $(BUILD)/tests/broken_plugins/NAME.so; not_a_plugin.so is a text file.
@@ -65,3 +66,34 @@ $(PLUGIN_CHECKS): check-plugins-%: $(BUILD)/tests/test_plugins_% $(PLUGINS) $(TO
 CHECK_TARGETS += $(PLUGIN_CHECKS)
 
 DEPS_PACKAGES += libcmocka-dev binutils
+
+#==== Sanitizers ===========================================================
+# The in-process plugin tests again against the ASan/UBSan build of the
+# library (tests/core.mk); the plugins themselves are loaded as built.
+
+PLUGIN_ASAN_TESTS := plugins_load plugins_shaders
+PLUGIN_ASAN_OBJS  := $(patsubst %,$(BUILD)/asan/obj/tests/plugins/test_%.o,$(PLUGIN_ASAN_TESTS) plugins_util) \
+                     $(BUILD)/asan/obj/tests/plugins/gradient_noise.o
+PLUGIN_ASAN_BINS  := $(patsubst %,$(BUILD)/asan/tests/test_%,$(PLUGIN_ASAN_TESTS))
+
+$(BUILD)/asan/obj/tests/plugins/test_%.o: tests/test_%.c | $(CORE_CMOCKA_STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(PLUGIN_TEST_CFLAGS) -Iplugins/noise $(CORE_ASAN_FLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(BUILD)/asan/obj/tests/plugins/gradient_noise.o: plugins/noise/gradient_noise.c
+	@mkdir -p $(dir $@)
+	$(CC) $(PLUGIN_TEST_CFLAGS) $(CORE_ASAN_FLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(PLUGIN_ASAN_BINS): $(BUILD)/asan/tests/test_%: $(PLUGIN_ASAN_OBJS) $(CORE_ASAN_SUPPORT_OBJS) $(CORE_ASAN_LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(CORE_ASAN_FLAGS) -o $@ $(BUILD)/asan/obj/tests/plugins/test_$*.o \
+	    $(BUILD)/asan/obj/tests/plugins/test_plugins_util.o \
+	    $(if $(findstring shaders,$*),$(BUILD)/asan/obj/tests/plugins/gradient_noise.o) \
+	    $(CORE_ASAN_SUPPORT_OBJS) $(CORE_ASAN_LIB_A) $(PLUGIN_TEST_LIBS)
+
+PLUGIN_ASAN_CHECKS := $(patsubst plugins_%,check-asan-plugins-%,$(PLUGIN_ASAN_TESTS))
+.PHONY: $(PLUGIN_ASAN_CHECKS)
+$(PLUGIN_ASAN_CHECKS): check-asan-plugins-%: $(BUILD)/asan/tests/test_plugins_% $(PLUGINS) \
+                                             $(PLUGIN_BROKEN_SOS) $(PLUGIN_NOT_A_PLUGIN)
+	@$(CORE_ASAN_ENV) tests/run-suite.sh $(RESULTS) asan-plugins-$* $< $(BUILD)
+CHECK_TARGETS += $(PLUGIN_ASAN_CHECKS)
