@@ -18,6 +18,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -283,6 +284,73 @@ static void test_wdas_render(void **state)
     dc_context_destroy(c);
 }
 
+/* One thread's share of a render: every other row. */
+typedef struct render_job {
+    const dc_context *ctx;
+    const float *lo, *hi;
+    int first_row, row_step, width, height;
+    float *radiance; /* width * height */
+    dc_status status;
+} render_job;
+
+static void *render_rows(void *arg)
+{
+    render_job *job = (render_job *)arg;
+    dc_segments *seg = NULL;
+    job->status = dc_segments_create(job->ctx, &seg);
+    dc_estimate_options opt;
+    dc_estimate_options_init(&opt);
+    opt.light = sun;
+    opt.light_samples = 4;
+    for (int j = job->first_row; j < job->height && job->status == DC_OK; j += job->row_step) {
+        for (int i = 0; i < job->width && job->status == DC_OK; ++i) {
+            const float x = job->lo[0] + (job->hi[0] - job->lo[0]) * (i + 0.5f) / job->width;
+            const float y = job->lo[1] + (job->hi[1] - job->lo[1]) * (j + 0.5f) / job->height;
+            dc_ray ray = {{x, y, job->hi[2] + 1.0f}, {0, 0, -1}, 0.0f, INFINITY, 0.0f,
+                          (uint64_t)(7 + j * job->width + i)};
+            dc_estimate_result r;
+            job->status = dc_estimate(job->ctx, &ray, &opt, seg, &r);
+            job->radiance[j * job->width + i] = r.radiance[0] + r.radiance[1] + r.radiance[2];
+        }
+    }
+    dc_segments_destroy(seg);
+    return NULL;
+}
+
+/* The file is read once and shared: two threads sampling it concurrently
+ * (per-step jitter, 4 light samples) give bit-identical pixels to one. */
+static void test_wdas_threads(void **state)
+{
+    (void)state;
+    require_data();
+    dc_context *c = vdbt_context(plugin_path);
+    dc_volume *vol;
+    assert_int_equal(dc_volume_create(c, "vdb", &vol), DC_OK);
+    assert_int_equal(dc_volume_set_string(vol, "filename", wdas), DC_OK);
+    assert_int_equal(dc_volume_set_float(vol, "density_scale", 0.02f), DC_OK);
+    assert_int_equal(dc_context_commit(c), DC_OK);
+    float lo[3], hi[3];
+    assert_int_equal(dc_context_bounds(c, lo, hi), DC_OK);
+    enum { W = 32, H = 24 };
+    static float one[W * H], two[W * H];
+    render_job solo = {c, lo, hi, 0, 1, W, H, one, DC_OK};
+    render_rows(&solo);
+    assert_int_equal(solo.status, DC_OK);
+    render_job half[2] = {{c, lo, hi, 0, 2, W, H, two, DC_OK}, {c, lo, hi, 1, 2, W, H, two, DC_OK}};
+    pthread_t tid[2];
+    for (int t = 0; t < 2; ++t) assert_int_equal(pthread_create(&tid[t], NULL, render_rows, &half[t]), 0);
+    for (int t = 0; t < 2; ++t) pthread_join(tid[t], NULL);
+    assert_int_equal(half[0].status, DC_OK);
+    assert_int_equal(half[1].status, DC_OK);
+    int lit = 0;
+    for (int k = 0; k < W * H; ++k) lit += one[k] > 0.0f;
+    printf("  %d of %d pixels lit; two threads %s one\n", lit, W * H,
+           memcmp(one, two, sizeof one) == 0 ? "match" : "DIFFER from");
+    assert_true(lit > W * H / 10);
+    assert_memory_equal(one, two, sizeof one);
+    dc_context_destroy(c);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -314,6 +382,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_smoke),
         cmocka_unit_test(test_embergen_fire),
         cmocka_unit_test(test_wdas_render),
+        cmocka_unit_test(test_wdas_threads),
     };
     return cmocka_run_group_tests_name("vdb_data", tests, setup, teardown);
 }
