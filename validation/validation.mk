@@ -1,0 +1,50 @@
+# validation/validation.mk - the validation suite: POV-Ray media references,
+# extinction fits of POV-Ray and dcrender renders, bias of decoupled
+# marching against the unbiased reference estimator.
+#
+#   make validate           everything at full size into out/validation/, then
+#                           out/validation/report.md with tables and plots
+#   check-validation-povray the POV-Ray comparison cases at 32 x 32
+#   check-validation-povfit sigma_t fitted to POV-Ray and dcrender staircase renders
+#   check-validation-bias   decoupled vs reference on the noise and WDAS clouds
+#
+# The scripts run with Debian's interpreter and modules (numpy, scipy,
+# matplotlib, png); another python first in PATH is not used.
+
+VALIDATION_PY   := /usr/bin/python3
+VALIDATION_ENV  := PYTHONPATH=validation
+VALIDATION_OUT  := $(OUT)/validation
+VALIDATION_TMP  := $(BUILD)/validation
+EXR_TO_NPY      := $(VALIDATION_TMP)/exr_to_npy
+VALIDATION_TOOLS = --dcrender $(DCRENDER) --exr-to-npy $(EXR_TO_NPY) --plugins $(BUILD)/plugins
+
+DEPS_PACKAGES += povray python3 python3-numpy python3-scipy python3-matplotlib python3-png libopenexr-dev
+
+# Fail loudly, naming the fix, when a dependency is missing.
+VALIDATION_DEPS_OK = \
+	command -v povray > /dev/null || { echo "validation: POV-Ray is missing (Debian package povray): run 'make deps'" >&2; exit 1; }; \
+	$(VALIDATION_PY) -c 'import numpy, scipy, matplotlib, png' 2> /dev/null || { \
+	  echo "validation: $(VALIDATION_PY) lacks numpy, scipy, matplotlib or png (python3-numpy python3-scipy python3-matplotlib python3-png): run 'make deps'" >&2; exit 1; }
+
+$(EXR_TO_NPY): validation/images/exr_to_npy.cpp
+	@pkg-config --exists OpenEXR || { echo "exr_to_npy: OpenEXR (libopenexr-dev) is missing: run 'make deps'" >&2; exit 1; }
+	@mkdir -p $(dir $@)
+	$(CXX) $(TOOL_CXXFLAGS) $$(pkg-config --cflags OpenEXR) -o $@ $< $$(pkg-config --libs OpenEXR)
+
+VALIDATION_BINS := $(EXR_TO_NPY) $(DCRENDER) $(DCFIT) $(PLUGINS)
+
+# A suite that crashed before writing its result line still counts as failed.
+define validation_run
+	@mkdir -p $(RESULTS) $(VALIDATION_TMP)
+	@rm -f $(RESULTS)/$(1).result
+	@$(VALIDATION_DEPS_OK); \
+	$(VALIDATION_ENV) $(VALIDATION_PY) -m $(2) --result $(RESULTS)/$(1).result $(3); rc=$$?; \
+	[ -f $(RESULTS)/$(1).result ] || echo "$(1) 0 1 0" > $(RESULTS)/$(1).result; exit $$rc
+endef
+
+.PHONY: check-validation-povray
+check-validation-povray: $(VALIDATION_BINS)
+	$(call validation_run,validation-povray,dcval.povray_compare,--size 32 --out $(VALIDATION_TMP)/povray $(VALIDATION_TOOLS))
+CHECK_TARGETS += check-validation-povray
+
+CLEAN_DIRS += $(VALIDATION_OUT)
