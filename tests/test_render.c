@@ -574,6 +574,36 @@ static void test_multiple_scattering_adds_light(void **state)
     }
 }
 
+/* The furnace test: a camera inside a box of non-absorbing medium under a
+ * uniform background of radiance 1, no lights. Every path ends by escaping
+ * and brings back exactly 1, whatever the (chromatic) coefficients and the
+ * phase function, provided the bounce weights sigma_s T / pdf and the phase
+ * sampling are right. With optical depth about 1 to the walls, paths still
+ * inside after 64 bounces carry less than 1e-4 of the answer. */
+static void test_furnace(void **state)
+{
+    (void)state;
+    char json[2048];
+    snprintf(json, sizeof json,
+             "{\"camera\": {\"position\": [0.1, -0.2, 0.05], \"look_at\": [1, 0.3, 0.2], \"fov\": 90},"
+             "\"film\": {\"width\": 48, \"height\": 48, \"seed\": 3},"
+             "\"background\": 1,"
+             "\"integrator\": {\"max_bounces\": 64, \"indirect_step_rate\": 1},"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
+             "  \"sigma_s\": [0.5, 1.0, 2.0], \"sigma_a\": 0, \"g\": 0.5}}]}");
+    render_scene("furnace", json, NULL);
+    exr_image img;
+    read_render("furnace", &img);
+    pixel_stats st;
+    image_stats(&img, &st);
+    free(img.rgba);
+    for (int c = 0; c < 3; ++c) {
+        print_message("furnace channel %d: %.5f +- %.5f (exact 1)\n", c, st.mean[c], st.stderr_[c]);
+        assert_true(st.stderr_[c] < 0.01);
+        assert_true(fabs(st.mean[c] - 1.0) < 5.0 * st.stderr_[c] + 2e-4);
+    }
+}
+
 /*==== Determinism, crops, files ===========================================*/
 
 static unsigned char *read_all(const char *path, size_t *size)
@@ -714,6 +744,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_mirror),
         cmocka_unit_test(test_estimators_single_scattering),
         cmocka_unit_test(test_multiple_scattering_adds_light),
+        cmocka_unit_test(test_furnace),
         cmocka_unit_test(test_threads_give_identical_bytes),
         cmocka_unit_test(test_crop_is_part_of_the_frame),
         cmocka_unit_test(test_png_preview),
