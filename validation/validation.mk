@@ -47,4 +47,10 @@ check-validation-povray: $(VALIDATION_BINS)
 	$(call validation_run,validation-povray,dcval.povray_compare,--size 32 --out $(VALIDATION_TMP)/povray $(VALIDATION_TOOLS))
 CHECK_TARGETS += check-validation-povray
 
+
+.PHONY: check-validation-povfit
+check-validation-povfit: $(VALIDATION_BINS)
+	$(call validation_run,validation-povfit,dcval.povray_fit,--size 32 --out $(VALIDATION_TMP)/povfit --dcfit $(DCFIT) $(VALIDATION_TOOLS))
+CHECK_TARGETS += check-validation-povfit
+
 CLEAN_DIRS += $(VALIDATION_OUT)
