@@ -99,13 +99,19 @@ typedef struct dc_context_desc {
     void *error_user;
     const char *plugin_path;        /* colon-separated folders searched before
                                        $DC_PLUGIN_PATH; NULL for none; copied */
+    uint32_t flags;                 /* DC_CONTEXT_* bits, default 0 */
 } dc_context_desc;
+
+/* dc_context_desc.flags: register no built-in shaders, so that a plugin of
+ * the same name (e.g. homogeneous.so) can be loaded and inspected. */
+#define DC_CONTEXT_NO_BUILTINS 0x1u
 
 /*! dc_context_desc_init() : fill *desc with the defaults. Cannot fail. */
 DC_API void dc_context_desc_init(dc_context_desc *desc);
 
 /*! dc_context_create() : make a context with the built-in shaders
- *  ("homogeneous") registered. desc may be NULL for defaults.
+ *  ("homogeneous") registered, unless desc->flags has
+ *  DC_CONTEXT_NO_BUILTINS. desc may be NULL for defaults.
  *  @return DC_OK | DC_ERROR_INVALID_ARGUMENT (out NULL, bad struct_size) |
  *  DC_ERROR_OUT_OF_MEMORY. On failure *out is NULL and the message goes to
  *  desc->error_fn (there is no context to keep it; the library has no
@@ -142,7 +148,8 @@ DC_API int dc_context_is_committed(const dc_context *ctx);
 
 /*! dc_context_bounds() : world-space box around every volume (lower > upper
  *  when there are none). @return DC_OK | DC_ERROR_INVALID_OPERATION (not
- *  committed) | DC_ERROR_INVALID_ARGUMENT. [thread-safe] */
+ *  committed) | DC_ERROR_INVALID_ARGUMENT (NULL). [thread-safe] for valid
+ *  arguments; a failure records its message on the context. */
 DC_API dc_status dc_context_bounds(const dc_context *ctx, float lower[3], float upper[3]);
 
 /*==== Plugins and shaders =================================================*/

@@ -207,7 +207,8 @@ dc_status dc_context_create(const dc_context_desc *desc, dc_context **out)
         dc_context_destroy(ctx);
         return create_fail(desc, DC_ERROR_OUT_OF_MEMORY, "dc_context_create: out of memory");
     }
-    dc_status st = dc_plugin_register(ctx, &dc_builtin_plugin, NULL, "", NULL);
+    dc_status st = (d.flags & DC_CONTEXT_NO_BUILTINS) ? DC_OK
+                                                      : dc_plugin_register(ctx, &dc_builtin_plugin, NULL, "", NULL);
     if (st != DC_OK) {
         create_fail(desc, st, ctx->message);
         dc_context_destroy(ctx);
@@ -258,8 +259,14 @@ int dc_context_is_committed(const dc_context *ctx) { return ctx && ctx->committe
 
 dc_status dc_context_bounds(const dc_context *ctx, float lower[3], float upper[3])
 {
-    if (!ctx || !lower || !upper) return DC_ERROR_INVALID_ARGUMENT;
-    if (!ctx->committed) return DC_ERROR_INVALID_OPERATION;
+    /* Build-time style call: its messages go on the context like the others. */
+    dc_context *c = (dc_context *)ctx;
+    if (!ctx) return DC_ERROR_INVALID_ARGUMENT;
+    if (!lower || !upper)
+        return dc_context_fail(c, DC_ERROR_INVALID_ARGUMENT, "dc_context_bounds: %s is NULL", lower ? "upper" : "lower");
+    if (!ctx->committed)
+        return dc_context_fail(c, DC_ERROR_INVALID_OPERATION,
+                               "dc_context_bounds: context is not committed (call dc_context_commit first)");
     memcpy(lower, ctx->wlower, sizeof ctx->wlower);
     memcpy(upper, ctx->wupper, sizeof ctx->wupper);
     return DC_OK;
@@ -395,15 +402,19 @@ static int types_compatible(dc_param_type declared, dc_param_type given)
 static dc_status check_number(dc_volume *vol, const dc_param_desc *p, double x, uint32_t index)
 {
     const char *sh = vol->shader->name;
+    /* A float parameter is compared at float precision, so that 0.99f
+     * passes a declared maximum of 0.99. */
+    const double lo = p->type == DC_PARAM_INT ? p->min : (double)(float)p->min;
+    const double hi = p->type == DC_PARAM_INT ? p->max : (double)(float)p->max;
     if (!isfinite(x))
         return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
                                "shader '%s' (%s): parameter '%s' value %g (component %u) is not finite",
                                sh, vol->name, p->name, x, (unsigned)index);
-    if ((p->flags & DC_PARAM_HAS_MIN) && x < p->min)
+    if ((p->flags & DC_PARAM_HAS_MIN) && x < lo)
         return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
                                "shader '%s' (%s): parameter '%s' value %g is below its minimum %g",
                                sh, vol->name, p->name, x, p->min);
-    if ((p->flags & DC_PARAM_HAS_MAX) && x > p->max)
+    if ((p->flags & DC_PARAM_HAS_MAX) && x > hi)
         return dc_context_fail(vol->ctx, DC_ERROR_INVALID_ARGUMENT,
                                "shader '%s' (%s): parameter '%s' value %g is above its maximum %g",
                                sh, vol->name, p->name, x, p->max);

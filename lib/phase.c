@@ -12,7 +12,8 @@ float dc_phase_isotropic(void) { return DC_INV_4PI; }
 float dc_phase_hg(float g, float cos_theta)
 {
     float g2 = g * g;
-    float denom = 1.0f + g2 - 2.0f * g * cos_theta;
+    /* 1 + g^2 - 2 g cos, written without the cancellation near g = cos = 1. */
+    float denom = (1.0f - g) * (1.0f - g) + 2.0f * g * (1.0f - cos_theta);
     return DC_INV_4PI * (1.0f - g2) / (denom * sqrtf(denom));
 }
 

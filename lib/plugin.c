@@ -121,10 +121,11 @@ dc_status dc_plugin_register(dc_context *ctx, const dc_plugin_desc *desc, void *
     for (uint32_t i = 0; i < desc->shader_count; ++i) {
         const dc_shader_desc *sh = desc->shaders[i];
         if ((st = check_shader(ctx, file, sh)) != DC_OK) return st;
-        const dc_shader_desc *prev = dc_shader_find(ctx, sh->name);
-        for (uint32_t j = 0; !prev && j < i; ++j)
-            if (strcmp(desc->shaders[j]->name, sh->name) == 0) prev = desc->shaders[j];
-        if (prev)
+        for (uint32_t j = 0; j < i; ++j)
+            if (strcmp(desc->shaders[j]->name, sh->name) == 0)
+                return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
+                                       "plugin '%s': declares two shaders named '%s'", file, sh->name);
+        if (dc_shader_find(ctx, sh->name))
             return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
                                    "plugin '%s': a shader named '%s' is already registered", file, sh->name);
     }

@@ -254,6 +254,50 @@ float dc_segments_pdf(const dc_segments *seg, float t)
     return scatter_density(&seg->seg[i], t, T) / total;
 }
 
+/* Distance d in [0, len) into segment s where its scatter mass reaches the
+ * fraction v. One exponential in closed form when the extinction is the same
+ * in every channel (grey extinction, any albedo); otherwise Newton's method
+ * on the concave, increasing CDF, safeguarded by bisection. */
+static double invert_segment_cdf(const dc_segment *s, double v, float len)
+{
+    double A[3], st[3], total = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        A[c] = (double)s->sigma_s[c] * exp(-(double)s->tau0[c]);
+        st[c] = (double)s->sigma_s[c] + s->sigma_a[c];
+    }
+    /* mass(d) = sum_c A_c d (1 - exp(-st_c d)) / (st_c d) */
+#define SEGMENT_MASS(dd, c) (A[c] * (dd) * (double)dc_one_minus_exp_over((float)(st[c] * (dd))))
+    int grey = 1;
+    for (int c = 0; c < 3; ++c) {
+        if (A[c] > 0.0 && st[c] != st[0]) grey = 0;
+        total += SEGMENT_MASS((double)len, c);
+    }
+    if (!(total > 0.0)) return v * len;
+    if (grey) {
+        const double k = st[0];
+        if (k * len < 1e-6) return v * len;
+        return -log1p(v * expm1(-k * len)) / k;
+    }
+    const double target = v * total;
+    double lo = 0.0, hi = len, d = v * len;
+    for (int it = 0; it < 60; ++it) {
+        double F = -target, dF = 0.0;
+        for (int c = 0; c < 3; ++c) {
+            if (A[c] <= 0.0) continue;
+            F += st[c] * d < 1e-7 ? A[c] * d : A[c] * -expm1(-st[c] * d) / st[c];
+            dF += A[c] * exp(-st[c] * d);
+        }
+        if (F > 0.0) hi = d;
+        else lo = d;
+        double next = dF > 0.0 ? d - F / dF : 0.5 * (lo + hi);
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        if (fabs(next - d) <= 1e-7 * len) return next;
+        d = next;
+    }
+#undef SEGMENT_MASS
+    return d;
+}
+
 dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distance_sample *out)
 {
     if (!seg || !out) return DC_ERROR_INVALID_ARGUMENT;
@@ -279,30 +323,11 @@ dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distan
     if (v < 0.0) v = 0.0;
     if (v >= 1.0) v = 0.99999994;
 
-    /* Inside the segment the density is a mixture over channels of
-     * sigma_s,c T_c(t0) exp(-sigma_t,c (t - t0)): choose the channel by its
-     * mass, then invert its truncated exponential. Reusing the remainder of
-     * v keeps the map monotone within each channel's share. */
+    /* Inside the segment the density is a mixture over channels,
+     * f(d) = mean_c A_c exp(-sigma_t,c d) with A_c = sigma_s,c T_c(t0); its
+     * CDF is inverted at v so that t is monotone in u. */
     const float len = s->t1 - s->t0;
-    double w[3], wsum = 0.0;
-    for (int c = 0; c < 3; ++c) {
-        w[c] = (double)s->sigma_s[c] * exp(-(double)s->tau0[c]) * len *
-               dc_one_minus_exp_over((s->sigma_s[c] + s->sigma_a[c]) * len);
-        wsum += w[c];
-    }
-    double x = v * wsum, acc = 0.0;
-    int ch = 0;
-    while (ch < 2 && (w[ch] <= 0.0 || x >= acc + w[ch])) {
-        acc += w[ch];
-        ++ch;
-    }
-    double r = w[ch] > 0.0 ? (x - acc) / w[ch] : 0.5;
-    if (r < 0.0) r = 0.0;
-    if (r >= 1.0) r = 0.99999994;
-    const double st = (double)s->sigma_s[ch] + s->sigma_a[ch];
-    double d;
-    if (st * len < 1e-6) d = r * len;
-    else d = -log1p(-r * -expm1(-st * len)) / st;
+    const double d = invert_segment_cdf(s, v, len);
     float t = s->t0 + (float)d;
     if (t >= s->t1) t = s->t1 - (s->t1 - s->t0) * 1e-6f;
     if (t < s->t0) t = s->t0;

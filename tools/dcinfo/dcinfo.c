@@ -60,9 +60,14 @@ int main(int argc, char **argv)
         return 2;
     }
 
+    /* No built-ins: the plugin is inspected on its own, so homogeneous.so
+     * does not collide with the built-in shader of the same name. */
+    dc_context_desc desc;
+    dc_context_desc_init(&desc);
+    desc.flags = DC_CONTEXT_NO_BUILTINS;
     dc_context *ctx = NULL;
-    if (dc_context_create(NULL, &ctx) != DC_OK) {
-        fprintf(stderr, "dcinfo: %s\n", dc_context_last_error_message(NULL));
+    if (dc_context_create(&desc, &ctx) != DC_OK) {
+        fputs("dcinfo: cannot create a library context (out of memory)\n", stderr);
         return 1;
     }
     dc_plugin *plugin = NULL;
