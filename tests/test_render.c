@@ -455,6 +455,81 @@ static void test_mirror(void **state)
     free(img.rgba);
 }
 
+/* A unit homogeneous box (object space [-1, 1]^3) scaled by (0.5, 1, 2),
+ * rotated 90 degrees about z and moved by (0.33, 0.02, 1) fills world
+ * x in [-0.67, 1.33], y in [-0.48, 0.52], z in [-1, 3] (no pixel centre on an
+ * edge): rays along +z through it cross 4 units. The same transform given as a row-major matrix must give
+ * the same image. */
+static void test_volume_transform(void **state)
+{
+    (void)state;
+    enum { W = 20, H = 20 };
+    static const char *const forms[2] = {
+        "{\"scale\": [0.5, 1, 2], \"rotate\": [0, 0, 90], \"translate\": [0.33, 0.02, 1]}",
+        "{\"matrix\": [0, -1, 0, 0.33,  0.5, 0, 0, 0.02,  0, 0, 2, 1,  0, 0, 0, 1]}"};
+    const double sigma = 0.3;
+    for (int f = 0; f < 2; ++f) {
+        char json[4096];
+        snprintf(json, sizeof json,
+                 "{" ORTHO_CAMERA("left")
+                 "\"film\": {\"width\": %d, \"height\": %d, \"pixel_center\": true},"
+                 "\"background\": 1,"
+                 "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {\"sigma_a\": %g, \"sigma_s\": 0},"
+                 "  \"transform\": %s}]}",
+                 W, H, sigma, forms[f]);
+        render_scene("transform", json, NULL);
+        exr_image img;
+        read_render("transform", &img);
+        int ok = 1, inside = 0;
+        for (int j = 0; j < H; ++j)
+            for (int i = 0; i < W; ++i) {
+                double x = ortho_x(i, W), y = ortho_y(j, H);
+                int in = x > -0.67 && x < 1.33 && y > -0.48 && y < 0.52;
+                inside += in;
+                ok &= close_enough(pixel(&img, i, j)[0], in ? exp(-sigma * 4.0) : 1.0, 1e-5,
+                                   forms[f], i, j, 0);
+            }
+        assert_int_equal(inside, 10 * 5);
+        assert_true(ok);
+        free(img.rgba);
+    }
+}
+
+/* A diffuse sphere under a distant light: where a camera ray hits it at
+ * normal n, L = rho / pi * E * max(0, n . l), l toward the light; misses see
+ * the background. Hits and normals are computed here from the ray. */
+static void test_lit_sphere(void **state)
+{
+    (void)state;
+    enum { W = 32, H = 32 };
+    const double E = 2.0, rho = 0.7, R = 1.5, light[3] = {0.48, 0.6, -0.64}; /* unit, toward light */
+    char json[4096];
+    snprintf(json, sizeof json,
+             "{" ORTHO_CAMERA("left")
+             "\"film\": {\"width\": %d, \"height\": %d, \"pixel_center\": true},"
+             "\"background\": 0.25,"
+             "\"lights\": [{\"type\": \"distant\", \"direction\": [%g, %g, %g], \"irradiance\": %g}],"
+             "\"surfaces\": [{\"type\": \"sphere\", \"center\": [0, 0, 0], \"radius\": %g, \"diffuse\": %g}]}",
+             W, H, -light[0], -light[1], -light[2], E, R, rho);
+    render_scene("sphere_lit", json, NULL);
+    exr_image img;
+    read_render("sphere_lit", &img);
+    int ok = 1;
+    for (int j = 0; j < H; ++j)
+        for (int i = 0; i < W; ++i) {
+            double x = ortho_x(i, W), y = ortho_y(j, H), r2 = x * x + y * y;
+            double want = 0.25;
+            if (r2 < R * R) {
+                double n[3] = {x / R, y / R, -sqrt(R * R - r2) / R}; /* the near side faces -z */
+                double c = n[0] * light[0] + n[1] * light[1] + n[2] * light[2];
+                want = rho / PI * E * (c > 0.0 ? c : 0.0);
+            }
+            ok &= close_enough(pixel(&img, i, j)[2], want, 2e-5, "lit sphere", i, j, 2);
+        }
+    assert_true(ok);
+    free(img.rgba);
+}
+
 /*==== Single scattering: estimators against a closed form =================*/
 
 /* A wide slab 0 < z < D seen along +z by the orthographic camera, lit by a
@@ -742,6 +817,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_point_and_spot_lights),
         cmocka_unit_test(test_sphere_light),
         cmocka_unit_test(test_mirror),
+        cmocka_unit_test(test_volume_transform),
+        cmocka_unit_test(test_lit_sphere),
         cmocka_unit_test(test_estimators_single_scattering),
         cmocka_unit_test(test_multiple_scattering_adds_light),
         cmocka_unit_test(test_furnace),

@@ -73,9 +73,9 @@ int tracer_init(tracer *tr, const scene *sc, char *err, size_t err_size)
     memset(tr, 0, sizeof *tr);
     tr->sc = sc;
     const integrator *in = &sc->integrator;
-    if (dc_segments_create(sc->ctx, &tr->seg) != DC_OK) {
-        snprintf(err, err_size, "cannot create a segment buffer: %s",
-                 dc_context_last_error_message(sc->ctx));
+    dc_status st = dc_segments_create(sc->ctx, &tr->seg);
+    if (st != DC_OK) {
+        snprintf(err, err_size, "cannot create a segment buffer: %s", dc_status_string(st));
         return -1;
     }
     dc_estimate_options_init(&tr->camera);
