@@ -79,6 +79,12 @@ expect bad_crop 2 "crop window [0, 0, 9, 6]" "$good" --crop 0,0,9,6
 expect bad_threads 2 "--threads: '0' is not an integer" "$good" -t 0
 expect bad_option 2 "unknown option '--bogus'" "$good" --bogus
 expect missing_output_dir 1 "cannot write" "$good" -o "$tmp/no/such/dir/out.exr"
+expect bad_film_crop 1 "film.crop: crop window [2, 2, 2, 4]" "$(sub 's/"height": 6}/"height": 6, "crop": [2, 2, 2, 4]}/')"
+expect bad_exposure 2 "--exposure: 'bright' is not a number" "$good" --exposure bright
+expect missing_ocio 1 "cannot read OpenColorIO config '$tmp/none.ocio'" "$good" --ocio "$tmp/none.ocio"
+printf 'not: [an, ocio, config\n' > "$tmp/broken.ocio"
+expect broken_ocio 1 "OpenColorIO config '$tmp/broken.ocio'" "$good" --ocio "$tmp/broken.ocio"
+expect option_without_value 2 "option '-o' needs a value" "$good" -o
 
 # A missing scene file names the path.
 dir="$tmp/missing_scene"; rm -rf "$dir"; mkdir -p "$dir"
@@ -88,6 +94,16 @@ if [ "$rc" -ne 0 ] && grep -qF "cannot open scene file '$dir/absent.json'" "$dir
     passed=$((passed + 1)); echo "[       OK ] missing_scene: $(cat "$dir/stderr")"
 else
     failed=$((failed + 1)); echo "[  FAILED  ] missing_scene: rc $rc, $(cat "$dir/stderr")"
+fi
+
+# Without -o there is nothing to write: refused before any work.
+dir="$tmp/no_output"; rm -rf "$dir"; mkdir -p "$dir"
+printf '%s' "$good" > "$dir/scene.json"
+rc=0; "$dcrender" "$dir/scene.json" 2> "$dir/stderr" || rc=$?
+if [ "$rc" -eq 2 ] && grep -qF -- "-o OUT.exr is required" "$dir/stderr"; then
+    passed=$((passed + 1)); echo "[       OK ] no_output: $(cat "$dir/stderr")"
+else
+    failed=$((failed + 1)); echo "[  FAILED  ] no_output: rc $rc, $(cat "$dir/stderr")"
 fi
 
 # An existing output is left untouched when a render fails.
