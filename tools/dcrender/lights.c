@@ -6,7 +6,7 @@
  * gives irradiance E on a surface facing it; a sphere light is a Lambertian
  * emitter of radiance L on its surface.
  */
-#include <math.h> /* sqrtf, cosf, sinf, INFINITY */
+#include <math.h> /* sqrtf, cosf, sinf, fmaxf, INFINITY */
 
 #include "lights.h"
 

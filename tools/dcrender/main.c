@@ -14,11 +14,11 @@
 #include <limits.h>   /* INT_MAX */
 #include <math.h>     /* isfinite */
 #include <signal.h>   /* sigaction */
-#include <stdio.h>    /* fprintf */
-#include <stdlib.h>   /* strtol, malloc, getenv */
-#include <string.h>   /* strrchr, strcmp */
+#include <stdio.h>    /* fprintf, snprintf, rename */
+#include <stdlib.h>   /* strtoll, strtof, malloc, getenv, mkstemp */
+#include <string.h>   /* strrchr, strcmp, strerror, memset */
 #include <sys/stat.h> /* fchmod, umask */
-#include <unistd.h>   /* isatty, access, sysconf, close */
+#include <unistd.h>   /* isatty, access, sysconf, close, unlink */
 
 #include "decoupled.h"
 #include "image_io.h"

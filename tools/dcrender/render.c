@@ -1,7 +1,6 @@
 /*
  * render.c - threads, tiles, pixel samples, progress.
  */
-#include <math.h>     /* sqrt */
 #include <pthread.h>  /* pthread_create, pthread_join, pthread_mutex_t */
 #include <signal.h>   /* sig_atomic_t */
 #include <stdio.h>    /* fprintf, snprintf */

@@ -7,8 +7,7 @@
  * the shader declares, and the context is committed before returning.
  */
 #include <errno.h>  /* errno */
-#include <float.h>  /* FLT_MAX */
-#include <math.h>   /* cosf, tanf, fabsf */
+#include <math.h>   /* cosf */
 #include <stdio.h>  /* fopen, snprintf */
 #include <stdlib.h> /* calloc, free */
 #include <string.h> /* strcmp, strrchr, strerror */
