@@ -350,7 +350,8 @@ static void test_surface_shadow_through_volume(void **state)
 
 /* Point light of intensity I at distance h in front of a diffuse plate:
  * L = rho / pi * I h / r^3; a spot light adds its cone (nothing outside the
- * outer angle, the full point-light value inside the inner one). */
+ * outer angle, the full point-light value inside the inner one, a smoothstep
+ * of the cosine between). */
 static void test_point_and_spot_lights(void **state)
 {
     (void)state;
@@ -384,12 +385,18 @@ static void test_point_and_spot_lights(void **state)
                 double r = sqrt(x * x + y * y + h * h);
                 double want = rho / PI * I * h / (r * r * r);
                 double angle = acos(h / r) * 180.0 / PI;
-                if (spot && angle > outer) want = 0.0;
-                else if (spot && angle > inner) continue; /* the smooth edge */
+                if (spot && angle >= outer) {
+                    want = 0.0;
+                } else if (spot && angle > inner) {
+                    /* The documented edge: a smoothstep of the cosine. */
+                    double e = (h / r - cos(outer * PI / 180.0)) /
+                               (cos(inner * PI / 180.0) - cos(outer * PI / 180.0));
+                    want *= e * e * (3.0 - 2.0 * e);
+                }
                 ++checked;
                 ok &= close_enough(pixel(&img, i, j)[1], want, 1e-5 + 1e-5 * want, "lit plate", i, j, 1);
             }
-        assert_true(checked > W * H / 2);
+        assert_int_equal(checked, W * H);
         assert_true(ok);
         free(img.rgba);
     }

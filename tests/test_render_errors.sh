@@ -117,6 +117,23 @@ else
     failed=$((failed + 1)); echo "[  FAILED  ] keep_old: rc $rc, files: $(ls -A "$dir")"
 fi
 
+# An interrupted render (SIGTERM, SIGINT) writes nothing and exits 130.
+for sig in TERM INT; do
+    dir="$tmp/interrupted_$sig"; rm -rf "$dir"; mkdir -p "$dir"
+    printf '%s' "$good" > "$dir/scene.json"
+    "$dcrender" "$dir/scene.json" -o "$dir/out.exr" --png "$dir/out.png" --spp 1000000 \
+        2> "$dir/stderr" &
+    pid=$!
+    sleep 0.5
+    kill -s "$sig" "$pid"
+    rc=0; wait "$pid" || rc=$?
+    if [ "$rc" -eq 130 ] && [ "$(ls -A "$dir" | sort | tr '\n' ' ')" = "scene.json stderr " ]; then
+        passed=$((passed + 1)); echo "[       OK ] interrupted_$sig: $(cat "$dir/stderr")"
+    else
+        failed=$((failed + 1)); echo "[  FAILED  ] interrupted_$sig: rc $rc, files: $(ls -A "$dir")"
+    fi
+done
+
 echo "$suite $passed $failed 0" > "$results/$suite.result"
 echo "$suite: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
