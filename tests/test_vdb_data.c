@@ -126,11 +126,18 @@ static void test_smoke(void **state)
     printf("  smoke: voxel size %.5f (vdb_print: 0.476)\n", v);
     assert_true(fabs(v - 0.476) <= 0.0005);
     check_box(lo, hi, imin, imax, 1.0, v, 1e-6, t, dt);
-    /* majorant = max value 5.71484 (vdb_print) * density_scale 2 */
-    const float org[3] = {0, 0, 0}, dir[3] = {0, 1, 0};
-    const float m = vdbt_majorant(&inst, org, dir, lo[1], hi[1]);
-    printf("  smoke: majorant %.5f (vdb_print max 5.71484 * 2)\n", m);
+    /* Majorants of rays along y spaced one brick (8 voxels) apart reach
+     * every brick, so their max is the grid's: 5.71484 (vdb_print) * 2. */
+    const float dir[3] = {0, 1, 0};
+    float m = 0;
+    for (float x = lo[0]; x <= hi[0]; x += 8 * (float)v)
+        for (float z = lo[2]; z <= hi[2]; z += 8 * (float)v) {
+            const float o[3] = {x, 0, z};
+            m = fmaxf(m, vdbt_majorant(&inst, o, dir, lo[1], hi[1]));
+        }
+    printf("  smoke: max of majorants %.5f (vdb_print max 5.71484 * 2)\n", m);
     assert_float_equal(m, 2 * 5.71484, 2e-5 * 2);
+    const float org[3] = {0, 0, 0};
     /* 222 voxels along y, padded by one each side: 223 voxel lengths */
     assert_int_equal(vdbt_samples(&inst, org, dir, lo[1], hi[1]), 223);
     vdbt_close(&inst);
@@ -179,8 +186,11 @@ static void test_embergen_fire(void **state)
     vdbt_bounds(&inst, lo, hi);
     static const int tmin[3] = {37, 0, 0}, tmax[3] = {152, 125, 134};
     check_box(lo, hi, tmin, tmax, 1.0, 1.0, 0.0005, t, dt);
-    const float org[3] = {0, 0, 0}, dir[3] = {1, 0, 0};
-    assert_float_equal(vdbt_majorant(&inst, org, dir, 0, 1), 3 * 1.27148, 3 * 1e-5);
+    /* along the box diagonal: at most the grid max (1.27148 * 3), and most of it */
+    const float dir[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+    const float m = vdbt_majorant(&inst, lo, dir, 0, 1);
+    printf("  fire: majorant over the diagonal %.5f (vdb_print max 1.27148 * 3)\n", m);
+    assert_true(m <= 3 * 1.27148f + 3e-5f && m > 0.5f * 3 * 1.27148f);
     vdbt_close(&inst);
 }
 
@@ -351,6 +361,58 @@ static void test_wdas_threads(void **state)
     dc_context_destroy(c);
 }
 
+/* The unbiased reference estimator (which tracks against this shader's
+ * per-interval majorants) and decoupled marching at one-voxel steps agree
+ * on a pixel through the WDAS cloud: radiance and transmittance, each
+ * within 4 standard errors of their difference (20000 rays each). */
+static void test_wdas_reference_estimator(void **state)
+{
+    (void)state;
+    require_data();
+    dc_context *c = vdbt_context(plugin_path);
+    dc_volume *vol;
+    assert_int_equal(dc_volume_create(c, "vdb", &vol), DC_OK);
+    assert_int_equal(dc_volume_set_string(vol, "filename", wdas), DC_OK);
+    assert_int_equal(dc_volume_set_float(vol, "density_scale", 0.02f), DC_OK);
+    assert_int_equal(dc_context_commit(c), DC_OK);
+    dc_segments *seg;
+    assert_int_equal(dc_segments_create(c, &seg), DC_OK);
+    enum { N = 20000 };
+    double mean[2][2], se[2][2]; /* [estimator][radiance, transmittance] */
+    for (int e = 0; e < 2; ++e) {
+        dc_estimate_options opt;
+        dc_estimate_options_init(&opt);
+        opt.light = sun;
+        opt.estimator = e ? DC_ESTIMATOR_REFERENCE : DC_ESTIMATOR_DECOUPLED;
+        double sum[2] = {0, 0}, sum2[2] = {0, 0};
+        for (int i = 0; i < N; ++i) {
+            dc_ray ray = {{-20, 30, 300}, {0, 0, -1}, 0.0f, INFINITY, 0.0f, (uint64_t)(i + 1)};
+            dc_estimate_result r;
+            assert_int_equal(dc_estimate(c, &ray, &opt, seg, &r), DC_OK);
+            const double x[2] = {r.radiance[0], r.transmittance[0]};
+            for (int q = 0; q < 2; ++q) {
+                sum[q] += x[q];
+                sum2[q] += x[q] * x[q];
+            }
+        }
+        for (int q = 0; q < 2; ++q) {
+            mean[e][q] = sum[q] / N;
+            se[e][q] = sqrt(fmax(sum2[q] / N - mean[e][q] * mean[e][q], 0.0) / N);
+        }
+    }
+    printf("  radiance: decoupled %.5f +- %.5f, reference %.5f +- %.5f\n", mean[0][0], se[0][0],
+           mean[1][0], se[1][0]);
+    printf("  transmittance: decoupled %.5f +- %.5f, reference %.5f +- %.5f\n", mean[0][1],
+           se[0][1], mean[1][1], se[1][1]);
+    for (int q = 0; q < 2; ++q) {
+        assert_true(mean[1][q] > 0.01); /* the pixel sees the cloud, and some light */
+        assert_true(fabs(mean[0][q] - mean[1][q]) <
+                    4 * sqrt(se[0][q] * se[0][q] + se[1][q] * se[1][q]));
+    }
+    dc_segments_destroy(seg);
+    dc_context_destroy(c);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -383,6 +445,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_embergen_fire),
         cmocka_unit_test(test_wdas_render),
         cmocka_unit_test(test_wdas_threads),
+        cmocka_unit_test(test_wdas_reference_estimator),
     };
     return cmocka_run_group_tests_name("vdb_data", tests, setup, teardown);
 }

@@ -166,6 +166,32 @@ int setup(void **)
         write_grids(path_of("peak.vdb"), {g});
     }
 
+    /* Two blocks far apart (bricks of 8 voxels): 1 near the origin, 5 at 40..47. */
+    {
+        openvdb::FloatGrid::Ptr g = constant_block(1.0, {0, 0, 0}, {7, 7, 7}, 1.0f, "density");
+        g->fill(openvdb::CoordBBox({40, 40, 40}, {47, 47, 47}), 5.0f, true);
+        write_grids(path_of("two_blocks.vdb"), {g});
+    }
+
+    /* Sparse random voxels and a few tiles under the rotated, scaled transform. */
+    {
+        openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+        g->setTransform(to_openvdb(rotated_affine()));
+        g->setName("density");
+        uint32_t h = 99u;
+        auto next = [&h]() {
+            h = h * 1664525u + 1013904223u;
+            return (h >> 8) * (1.0 / 16777216.0);
+        };
+        auto acc = g->getAccessor();
+        for (int n = 0; n < 3000; ++n)
+            acc.setValue(openvdb::Coord((int)(next() * 64) - 32, (int)(next() * 64) - 32,
+                                        (int)(next() * 64) - 32),
+                         (float)(4.0 * next() * next()));
+        g->tree().addTile(1, openvdb::Coord(-64, 0, 0), 2.5f, true); /* a whole 8^3 brick */
+        write_grids(path_of("sparse_random.vdb"), {g});
+    }
+
     /* Fire-like: a density, an emission and a temperature grid. */
     write_grids(path_of("fire.vdb"),
                 {constant_block(1.0, {0, 0, 0}, {9, 9, 9}, 0.5f, "smoke"),
@@ -386,6 +412,71 @@ void test_majorant(void **)
     vdbt_close(&inst);
 }
 
+/* The majorant of an interval only looks at the bricks it crosses: a ray
+ * through the block of 1 gets 1 * density_scale, one through the block of
+ * 5 gets 5 * density_scale. */
+void test_majorant_per_interval(void **)
+{
+    vdbt_instance inst = open_ok(path_of("two_blocks.vdb"), {{"density_scale", "2"}});
+    const float x[3] = {1, 0, 0}, diag[3] = {1, 1, 1};
+    const float near_org[3] = {-5, 3.5f, 3.5f}, far_org[3] = {30, 43.5f, 43.5f},
+                corner[3] = {3, 3, 3};
+    assert_float_equal(vdbt_majorant(&inst, near_org, x, 0.0f, 25.0f), 2.0f, 0.0f);
+    assert_float_equal(vdbt_majorant(&inst, far_org, x, 0.0f, 20.0f), 10.0f, 0.0f);
+    assert_float_equal(vdbt_majorant(&inst, corner, diag, 0.0f, 40.0f), 10.0f, 0.0f);
+    /* nothing near: empty space between the blocks */
+    const float between[3] = {24, 24, -10}, z[3] = {0, 0, 1};
+    assert_float_equal(vdbt_majorant(&inst, between, z, 0.0f, 60.0f), 0.0f, 0.0f);
+    vdbt_close(&inst);
+}
+
+/* The per-interval majorant is never below a sample on the interval: 400
+ * random segments through a sparse random grid (rotated, scaled, with a
+ * tile), 256 samples each, trilinear and nearest. */
+void test_majorant_is_conservative(void **)
+{
+    for (int nearest = 0; nearest < 2; ++nearest) {
+        vdbt_instance inst = open_ok(path_of("sparse_random.vdb"),
+                                     {{"density_scale", "1.5"},
+                                      {"interpolation", nearest ? "nearest" : "trilinear"}});
+        float lo[3], hi[3];
+        vdbt_bounds(&inst, lo, hi);
+        const float org0[3] = {0, 0, 0}, big[3] = {1, 0, 0};
+        const float global = vdbt_majorant(&inst, org0, big, -1e9f, 1e9f); /* fallback */
+        uint32_t h = 7u;
+        auto next = [&h]() {
+            h = h * 1664525u + 1013904223u;
+            return (float)((h >> 8) * (1.0 / 16777216.0));
+        };
+        double sum_ratio = 0;
+        for (int r = 0; r < 400; ++r) {
+            float a[3], b[3], d[3];
+            for (int k = 0; k < 3; ++k) {
+                a[k] = lo[k] + (hi[k] - lo[k]) * next();
+                b[k] = lo[k] + (hi[k] - lo[k]) * next();
+                d[k] = b[k] - a[k];
+            }
+            const float len = 0.05f + 0.95f * next(); /* part of the chord */
+            const float m = vdbt_majorant(&inst, a, d, 0.0f, len);
+            std::vector<float> px(256), py(256), pz(256), st(256);
+            for (int i = 0; i < 256; ++i) {
+                const float t = len * (i + 0.5f) / 256;
+                px[i] = a[0] + t * d[0];
+                py[i] = a[1] + t * d[1];
+                pz[i] = a[2] + t * d[2];
+            }
+            vdbt_eval(&inst, 256, px.data(), py.data(), pz.data(), st.data(), nullptr, nullptr);
+            for (int i = 0; i < 256; ++i)
+                if (st[i] > m) fail_msg("ray %d: sample %g above majorant %g", r, st[i], m);
+            assert_true(m <= global);
+            sum_ratio += m / global;
+        }
+        std::printf("  %s: mean per-interval majorant / grid majorant %.3f\n",
+                    nearest ? "nearest" : "trilinear", sum_ratio / 400);
+        vdbt_close(&inst);
+    }
+}
+
 /* sigma_s = albedo sigma_t, sigma_a = (1 - albedo) sigma_t, g passed on;
  * emission = scale * colour * value; the temperature tints it with the
  * black-body hue (CIE illuminant A at 2856 K) at unchanged luminance. */
@@ -548,6 +639,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_bounds_rotated_nonuniform),
         cmocka_unit_test(test_samples_follow_voxel_size),
         cmocka_unit_test(test_majorant),
+        cmocka_unit_test(test_majorant_per_interval),
+        cmocka_unit_test(test_majorant_is_conservative),
         cmocka_unit_test(test_closure_and_emission),
         cmocka_unit_test(test_blackbody_locus),
         cmocka_unit_test(test_errors),

@@ -245,7 +245,11 @@ dc_status vdb_majorant(const dc_interval_args *args, float *out)
 {
     const Instance *inst = static_cast<const Instance *>(args->instance);
     if (!inst || !out) return DC_ERROR_INVALID_ARGUMENT;
-    *out = inst->volume->majorant();
+    try {
+        *out = inst->volume->majorant(args->org, args->dir, args->t0, args->t1);
+    } catch (...) {
+        return DC_ERROR_PLUGIN_FAILED;
+    }
     return DC_OK;
 }
 

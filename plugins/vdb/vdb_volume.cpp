@@ -45,6 +45,9 @@ struct Volume::Impl {
     SampledGrid density, emission, temperature; /* grid is null when unused */
     float lower[3], upper[3];
     float max_sigma_t = 0.0f;
+    /* Max density per brick of BRICK^3 voxels (coarse index = voxel index
+     * / BRICK), background = the max over the whole grid's background. */
+    FloatGrid::Ptr brick_max;
     vdb_blackbody_table blackbody;
 
     template <class Sampler> void eval_with(const dc_eval_args &args) const;
@@ -94,6 +97,75 @@ float max_value(const FloatGrid &grid)
     float m = grid.background();
     for (auto it = grid.tree().cbeginValueAll(); it; ++it) m = std::max(m, *it);
     return std::max(m, 0.0f);
+}
+
+/* Bricks of the majorant: one leaf node (8^3 voxels) each. */
+const int BRICK_LOG2 = 3;
+
+/* The max value of every brick of grid (voxels and tiles, active or not;
+ * negative as 0). Tiles are aligned to whole bricks, so they fill whole
+ * coarse boxes. */
+FloatGrid::Ptr brick_maxima(const FloatGrid &grid)
+{
+    FloatGrid::Ptr coarse = FloatGrid::create(std::max(grid.background(), 0.0f));
+    auto acc = coarse->getAccessor();
+    for (auto it = grid.tree().cbeginValueAll(); it; ++it) {
+        const float v = std::max(*it, 0.0f);
+        if (it.isVoxelValue()) {
+            const openvdb::Coord c = it.getCoord() >> BRICK_LOG2;
+            if (!acc.isValueOn(c) || acc.getValue(c) < v) acc.setValue(c, v);
+        } else {
+            openvdb::CoordBBox box;
+            it.getBoundingBox(box);
+            coarse->tree().fill(openvdb::CoordBBox(box.min() >> BRICK_LOG2,
+                                                   box.max() >> BRICK_LOG2),
+                                v, true);
+        }
+    }
+    return coarse;
+}
+
+/* Max over the bricks the index-space segment a -> b passes through and
+ * their 26 neighbours (a sample reads up to one voxel beyond its own
+ * brick), by a 3D DDA over the bricks (Amanatides & Woo 1987). Returns
+ * fallback when the walk would be very long. */
+float max_along(const FloatGrid &coarse, const Vec3d &a, const Vec3d &b, float fallback)
+{
+    /* brick k holds voxel centres 8k .. 8k+7, i.e. index space [8k - 0.5, 8k + 7.5) */
+    const double size = double(1 << BRICK_LOG2);
+    const Vec3d u0 = (a + Vec3d(0.5)) / size, u1 = (b + Vec3d(0.5)) / size;
+    int cell[3], last[3], step[3];
+    double t_max[3], t_delta[3];
+    const Vec3d d = u1 - u0;
+    long walk = 1;
+    for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(u0[k]) || !std::isfinite(u1[k]) || std::fabs(u0[k]) > 1e8 ||
+            std::fabs(u1[k]) > 1e8)
+            return fallback;
+        cell[k] = (int)std::floor(u0[k]);
+        last[k] = (int)std::floor(u1[k]);
+        walk += std::abs(last[k] - cell[k]);
+        step[k] = d[k] > 0 ? 1 : -1;
+        const double boundary = d[k] > 0 ? cell[k] + 1.0 : (double)cell[k];
+        t_delta[k] = d[k] != 0 ? std::fabs(1.0 / d[k]) : INFINITY;
+        t_max[k] = d[k] != 0 ? (boundary - u0[k]) / d[k] : INFINITY;
+    }
+    if (walk > 4096) return fallback;
+    auto acc = coarse.getConstUnsafeAccessor();
+    float m = 0.0f;
+    for (long n = 0; n < walk; ++n) {
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    m = std::max(m, acc.getValue(openvdb::Coord(cell[0] + dx, cell[1] + dy,
+                                                                cell[2] + dz)));
+        if (cell[0] == last[0] && cell[1] == last[1] && cell[2] == last[2]) break;
+        const int k = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2)
+                                          : (t_max[1] < t_max[2] ? 1 : 2);
+        cell[k] += step[k];
+        t_max[k] += t_delta[k];
+    }
+    return m;
 }
 
 /* Read one scalar grid by name, as float, and check it is usable. */
@@ -235,8 +307,10 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
             impl->upper[k] = std::max(impl->upper[k], hi[k]);
         }
     }
-    if (impl->density.grid)
+    if (impl->density.grid) {
         impl->max_sigma_t = max_value(*impl->density.grid) * settings.density_scale;
+        impl->brick_max = brick_maxima(*impl->density.grid);
+    }
     if (impl->temperature.grid) vdb_blackbody_table_init(&impl->blackbody);
     return std::unique_ptr<Volume>(new Volume(std::move(impl)));
 }
@@ -264,7 +338,17 @@ uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float
     return n > 16777216.0 ? 16777216u : (uint32_t)n;
 }
 
-float Volume::majorant() const { return impl_->max_sigma_t; }
+float Volume::majorant(const float org[3], const float dir[3], float t0, float t1) const
+{
+    if (!impl_->density.grid) return 0.0f;
+    const openvdb::math::Transform &xf = impl_->density.grid->transform();
+    const Vec3d o(org[0], org[1], org[2]), d(dir[0], dir[1], dir[2]);
+    const Vec3d a = xf.worldToIndex(o + d * (double)t0), b = xf.worldToIndex(o + d * (double)t1);
+    const float m = max_along(*impl_->brick_max, a, b, -1.0f);
+    if (m < 0.0f) return impl_->max_sigma_t; /* too long a walk: the global bound */
+    /* the same rounding as eval's d * density_scale, never above the global bound */
+    return std::min(m * impl_->settings.density_scale, impl_->max_sigma_t);
+}
 
 template <class Sampler> void Volume::Impl::eval_with(const dc_eval_args &args) const
 {

@@ -68,8 +68,10 @@ public:
      * interval's length in voxels divided by step_scale, at least 1. */
     uint32_t samples(const float org[3], const float dir[3], float t0, float t1) const;
 
-    /* Upper bound of sigma_t anywhere in the volume. */
-    float majorant() const;
+    /* Upper bound of sigma_t over [t0, t1] of org + t * dir: the max of the
+     * density bricks (8^3 voxels) the interval crosses and their neighbours,
+     * times density_scale; the whole grid's max for very long intervals. */
+    float majorant(const float org[3], const float dir[3], float t0, float t1) const;
 
     /* Fill the closure of every point of the batch. */
     void eval(const dc_eval_args &args) const;
