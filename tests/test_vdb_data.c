@@ -287,7 +287,7 @@ static void test_wdas_render(void **state)
            (unsigned long long)stats.shader_points, (unsigned long long)stats.shadow_rays,
            (unsigned long long)stats.shadow_points, (unsigned long long)stats.sanitized);
     assert_true(empty > W * H / 10 && cloud > W * H / 10); /* both kinds are present */
-    assert_true(worst_t < 0.02); /* one-voxel steps vs quarter-voxel quadrature */
+    assert_true(worst_t < 1e-3); /* one-voxel midpoint steps vs quarter-voxel quadrature */
     assert_int_equal(stats.sanitized, 0);
     vdbt_close(&probe);
     dc_segments_destroy(seg);
