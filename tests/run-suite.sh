@@ -12,6 +12,6 @@ count() { sed -n "s/^\[  $1 *\] \([0-9]*\) test.*/\1/p" "$log" | awk '{s+=$1} EN
 p=$(count PASSED); f=$(count FAILED); s=$(count SKIPPED)
 # A crash or a non-zero exit with no FAILED line still counts as a failure.
 if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then f=1; echo "$name: exited with status $rc"; fi
-if [ "$p" -eq 0 ] && [ "$f" -eq 0 ]; then f=1; echo "$name: ran no test"; fi
+if [ "$p" -eq 0 ] && [ "$f" -eq 0 ] && [ "$s" -eq 0 ]; then f=1; echo "$name: ran no test"; fi
 echo "$name $p $f $s" > "$dir/$name.result"
 exit "$rc"

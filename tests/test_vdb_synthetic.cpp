@@ -357,12 +357,12 @@ void test_bounds_rotated_nonuniform(void **)
 }
 
 /* One sample per voxel crossed: halving the voxel doubles the count, in any
- * direction, with unnormalised directions, scaled by 1 / step_scale. */
+ * direction, with unnormalised directions, scaled by step_scale. */
 void test_samples_follow_voxel_size(void **)
 {
     vdbt_instance coarse = open_ok(path_of("coarse.vdb"));
     vdbt_instance fine = open_ok(path_of("fine.vdb"));
-    vdbt_instance fine_half = open_ok(path_of("fine.vdb"), {{"step_scale", "0.5"}});
+    vdbt_instance fine_half = open_ok(path_of("fine.vdb"), {{"step_scale", "2"}});
     const float org[3] = {0, 0, 0}, x[3] = {1, 0, 0}, x3[3] = {3, 0, 0};
     const float diag[3] = {0.6f, 0.0f, 0.8f};
     assert_int_equal(vdbt_samples(&coarse, org, x, 0.0f, 8.0f), 16); /* 8 / 0.5 */

@@ -92,8 +92,8 @@ const dc_param_desc params[P_COUNT] = {
                  "Reconstruction between voxel centres: \"trilinear\" or \"nearest\".",
                  "Interpolation", "string", "Sampling"),
     float_param("step_scale", 1.0f, MINMAX, 1e-3, 1e3,
-                "March step length in voxels: samples over an interval = its length in voxels "
-                "/ step_scale. < 1 steps finer than the data, > 1 coarser.",
+                "Samples per voxel crossed: samples over an interval = its length in voxels "
+                "x step_scale. > 1 steps finer than the data, < 1 coarser.",
                 "Step scale", "Sampling"),
 };
 

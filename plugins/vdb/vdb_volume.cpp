@@ -333,7 +333,7 @@ uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float
         voxels = std::max(voxels, s->grid->transform().baseMap()->applyInverseJacobian(span).length());
     }
     /* the tolerance keeps float noise from adding a step to an exact count */
-    const double n = std::ceil(voxels / impl_->settings.step_scale - 1e-4);
+    const double n = std::ceil(voxels * impl_->settings.step_scale - 1e-4);
     if (!(n >= 1.0)) return 1; /* also NaN */
     return n > 16777216.0 ? 16777216u : (uint32_t)n;
 }

@@ -42,7 +42,7 @@ struct Settings {
     float temperature_scale = 1000.0f; /* kelvin per grid unit */
     float temperature_offset = 0.0f;   /* kelvin */
     Interpolation interpolation = Interpolation::Trilinear;
-    float step_scale = 1.0f;      /* step length in voxels */
+    float step_scale = 1.0f;      /* samples per voxel crossed */
 };
 
 /* Call once before anything else (dc_plugin_entry does). Idempotent. */
@@ -65,7 +65,7 @@ public:
     void bounds(float lower[3], float upper[3]) const;
 
     /* Steps needed over [t0, t1] of org + t * dir (object space): the
-     * interval's length in voxels divided by step_scale, at least 1. */
+     * interval's length in voxels times step_scale, at least 1. */
     uint32_t samples(const float org[3], const float dir[3], float t0, float t1) const;
 
     /* Upper bound of sigma_t over [t0, t1] of org + t * dir: the max of the
