@@ -26,7 +26,7 @@ typedef struct render_job {
     int crop_w, crop_h, tiles_x, tile_count;
     int strata_x, strata_y; /* samples = strata_x * strata_y */
     int next_tile;          /* handed out with an atomic fetch-and-add */
-    int pixels_done;        /* atomic: progress */
+    long long pixels_done;  /* atomic: progress (a 65536^2 film overflows int) */
     int failed;             /* atomic: stop everyone */
     pthread_mutex_t error_lock;
     char error[1024];
@@ -125,7 +125,7 @@ static void *worker_main(void *arg)
                     goto done;
                 }
             }
-        __atomic_fetch_add(&job->pixels_done, (tx1 - tx0) * (ty1 - ty0), __ATOMIC_SEQ_CST);
+        __atomic_fetch_add(&job->pixels_done, (long long)(tx1 - tx0) * (ty1 - ty0), __ATOMIC_SEQ_CST);
     }
 done:;
     dc_stats s;
@@ -190,13 +190,13 @@ int render_image(const scene *sc, const render_options *opt, float *rgba, render
         }
         ++started;
     }
-    const int total = job.crop_w * job.crop_h;
+    const long long total = (long long)job.crop_w * job.crop_h;
     if (opt->progress) {
         const struct timespec tick = {0, 100 * 1000 * 1000};
         while (__atomic_load_n(&job.pixels_done, __ATOMIC_SEQ_CST) < total &&
                !__atomic_load_n(&job.failed, __ATOMIC_SEQ_CST) && !cancel_requested) {
             nanosleep(&tick, NULL);
-            draw_progress((double)__atomic_load_n(&job.pixels_done, __ATOMIC_SEQ_CST) / total,
+            draw_progress((double)__atomic_load_n(&job.pixels_done, __ATOMIC_SEQ_CST) / (double)total,
                           now_seconds() - start, 0);
         }
     }
