@@ -14,6 +14,8 @@
 #   TOOLS            executables under build/bin/
 #   CHECK_TARGETS    phony targets that `make check` runs (each must fail on failure)
 #   DEPS_PACKAGES    Debian packages it needs
+#   SHARE_FILES      data files under $(BUILD)/share/decoupled/, installed to
+#                    $(PREFIX)/share/decoupled/ (tools find them from their own folder)
 #   CLEAN_DIRS       extra directories `make clean` removes
 
 .DEFAULT_GOAL := all
@@ -63,6 +65,7 @@ INSTALL_DATA ?= $(INSTALL) -m 644
 
 PLUGINS :=
 TOOLS :=
+SHARE_FILES :=
 CHECK_TARGETS :=
 DEPS_PACKAGES := build-essential pkg-config libcmocka-dev
 CLEAN_DIRS :=
@@ -111,7 +114,7 @@ include $(wildcard bench/bench.mk)
 
 plugins: $(PLUGINS)
 tools: $(TOOLS)
-all: lib plugins tools
+all: lib plugins tools $(SHARE_FILES)
 
 #==== Dependencies =========================================================
 
@@ -139,8 +142,10 @@ test: check
 
 #==== Install ==============================================================
 
-.PHONY: install install-lib install-includes install-pc install-plugins install-tools uninstall
-install: install-lib install-includes install-pc install-plugins install-tools
+DATADIR ?= $(PREFIX)/share/decoupled
+
+.PHONY: install install-lib install-includes install-pc install-plugins install-tools install-data uninstall
+install: install-lib install-includes install-pc install-plugins install-tools install-data
 
 install-lib: lib
 	$(INSTALL) -d $(DESTDIR)$(LIBDIR)
@@ -165,7 +170,12 @@ install-tools: tools
 	$(INSTALL) -d $(DESTDIR)$(BINDIR)
 	$(if $(TOOLS),$(INSTALL) -m 755 $(TOOLS) $(DESTDIR)$(BINDIR)/)
 
+install-data: $(SHARE_FILES)
+	$(foreach f,$(SHARE_FILES),$(INSTALL) -d $(dir $(DESTDIR)$(DATADIR)/$(f:$(BUILD)/share/decoupled/%=%)) && \
+	    $(INSTALL_DATA) $(f) $(DESTDIR)$(DATADIR)/$(f:$(BUILD)/share/decoupled/%=%);)
+
 uninstall:
+	rm -rf $(DESTDIR)$(DATADIR)
 	rm -f $(DESTDIR)$(LIBDIR)/libdecoupled.a $(DESTDIR)$(LIBDIR)/libdecoupled.so*
 	rm -f $(DESTDIR)$(INCLUDEDIR)/decoupled.h $(DESTDIR)$(INCLUDEDIR)/decoupled_shader.h
 	rm -f $(DESTDIR)$(PKGCONFIGDIR)/decoupled.pc

@@ -25,9 +25,12 @@
 #include "render.h"
 #include "scene.h"
 
-#ifndef DCRENDER_OCIO_CONFIG
-#define DCRENDER_OCIO_CONFIG "config/ocio/config.ocio"
-#endif
+/* The preview's OpenColorIO config and the plugins are found relative to the
+ * executable, so the build tree (build/bin, build/share, build/plugins) and an
+ * installed tree (PREFIX/bin, PREFIX/share/decoupled, PREFIX/lib/decoupled)
+ * both work without configuration. */
+#define DCRENDER_OCIO_RELATIVE "../share/decoupled/ocio/config.ocio"
+#define DCRENDER_PLUGINS_RELATIVE "../plugins:../lib/decoupled/plugins"
 
 enum { EXIT_USAGE = 2, EXIT_INTERRUPTED = 130 };
 
@@ -37,6 +40,8 @@ typedef struct cli {
     const char *png_path;
     const char *ocio_path;
     const char *plugin_path;
+    char default_ocio[4096];     /* beside the executable, see above */
+    char default_plugins[8192];
     float exposure;
     int threads;
     int spp;            /* 0: from the scene */
@@ -62,7 +67,8 @@ static void print_usage(FILE *out)
             "      --seed N            random seed (overrides film.seed)\n"
             "      --crop X0,Y0,X1,Y1  render only pixels [X0, X1) x [Y0, Y1) of the film\n"
             "      --plugin-path DIRS  colon-separated folders searched for shader plugins\n"
-            "                          (before $DC_PLUGIN_PATH)\n"
+            "                          (before $DC_PLUGIN_PATH; default: ../plugins and\n"
+            "                          ../lib/decoupled/plugins beside the executable)\n"
             "  -q, --quiet             no progress bar and no statistics line\n"
             "  -h, --help              show this help\n"
             "\n"
@@ -104,6 +110,8 @@ static int parse_crop(const char *text, int crop[4])
     return 0;
 }
 
+static void paths_beside_executable(const char *relative, char *out, size_t size);
+
 static int parse_cli(int argc, char **argv, cli *c)
 {
     enum { OPT_PNG = 256, OPT_EXPOSURE, OPT_OCIO, OPT_SPP, OPT_SEED, OPT_CROP, OPT_PLUGIN_PATH };
@@ -122,6 +130,8 @@ static int parse_cli(int argc, char **argv, cli *c)
         {NULL, 0, NULL, 0},
     };
     memset(c, 0, sizeof *c);
+    paths_beside_executable(DCRENDER_OCIO_RELATIVE, c->default_ocio, sizeof c->default_ocio);
+    paths_beside_executable(DCRENDER_PLUGINS_RELATIVE, c->default_plugins, sizeof c->default_plugins);
     c->seed = -1;
     long long v;
     int ch;
@@ -185,12 +195,37 @@ static int parse_cli(int argc, char **argv, cli *c)
         return -1;
     }
     if (!c->ocio_path) c->ocio_path = getenv("OCIO");
-    if (!c->ocio_path || !c->ocio_path[0]) c->ocio_path = DCRENDER_OCIO_CONFIG;
+    if (!c->ocio_path || !c->ocio_path[0]) c->ocio_path = c->default_ocio;
+    if (!c->plugin_path) c->plugin_path = c->default_plugins;
     if (c->threads == 0) {
         long cores = sysconf(_SC_NPROCESSORS_ONLN);
         c->threads = cores > 0 ? (int)(cores < 1024 ? cores : 1024) : 1;
     }
     return 0;
+}
+
+/* Fill the defaults that live beside the executable: <exe dir>/REL, for each
+ * colon-separated REL. Falls back to the relative paths themselves. */
+static void paths_beside_executable(const char *relative, char *out, size_t size)
+{
+    char exe[4096];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    const char *slash = NULL;
+    if (n > 0) {
+        exe[n] = '\0';
+        slash = strrchr(exe, '/');
+    }
+    size_t used = 0;
+    out[0] = '\0';
+    for (const char *rel = relative; *rel;) {
+        const char *end = strchr(rel, ':');
+        int len = end ? (int)(end - rel) : (int)strlen(rel);
+        int w = slash ? snprintf(out + used, size - used, "%s%.*s/%.*s", used ? ":" : "", (int)(slash - exe), exe, len, rel)
+                      : snprintf(out + used, size - used, "%s%.*s", used ? ":" : "", len, rel);
+        if (w < 0 || (size_t)w >= size - used) break;
+        used += (size_t)w;
+        rel = end ? end + 1 : rel + len;
+    }
 }
 
 /* Fail early, before rendering, if an output's folder cannot be written. */

@@ -8,8 +8,14 @@ DCRENDER_PKGS := OpenEXR OpenColorIO jansson libpng
 DCRENDER_DIR  := $(BUILD)/obj/tools/dcrender
 DCRENDER_OBJS := $(patsubst tools/dcrender/%.c,$(DCRENDER_DIR)/%.o,$(wildcard tools/dcrender/*.c)) \
                  $(patsubst tools/dcrender/%.cpp,$(DCRENDER_DIR)/%.o,$(wildcard tools/dcrender/*.cpp))
-# The preview's default OpenColorIO config (--ocio and $OCIO override it).
-DCRENDER_OCIO_CONFIG ?= $(abspath config/ocio/config.ocio)
+# The preview's default OpenColorIO config (--ocio and $OCIO override it),
+# found by dcrender at ../share/decoupled/ocio/ from its own folder.
+DCRENDER_OCIO_CONFIG := $(BUILD)/share/decoupled/ocio/config.ocio
+SHARE_FILES += $(DCRENDER_OCIO_CONFIG)
+
+$(DCRENDER_OCIO_CONFIG): config/ocio/config.ocio
+	@mkdir -p $(dir $@)
+	cp $< $@
 
 DCRENDER_CFLAGS   := $(TOOL_CFLAGS) $(shell pkg-config --cflags jansson libpng 2>/dev/null)
 DCRENDER_CXXFLAGS := $(TOOL_CXXFLAGS) $(shell pkg-config --cflags OpenEXR OpenColorIO 2>/dev/null)
@@ -33,9 +39,7 @@ $(DCRENDER_DIR)/%.o: tools/dcrender/%.cpp | $(DCRENDER_DIR)/.deps-ok
 	@mkdir -p $(dir $@)
 	$(CXX) $(DCRENDER_CXXFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(DCRENDER_DIR)/main.o: DCRENDER_CFLAGS += -DDCRENDER_OCIO_CONFIG='"$(DCRENDER_OCIO_CONFIG)"'
-
-$(DCRENDER): $(DCRENDER_OBJS) $(LIB_A)
+$(DCRENDER): $(DCRENDER_OBJS) $(LIB_A) | $(DCRENDER_OCIO_CONFIG)
 	@mkdir -p $(dir $@)
 	$(CXX) -o $@ $(DCRENDER_OBJS) $(LIB_A) $(DCRENDER_LIBS) $(LIB_LIBS)
 
