@@ -53,4 +53,36 @@ check-validation-povfit: $(VALIDATION_BINS)
 	$(call validation_run,validation-povfit,dcval.povray_fit,--size 32 --out $(VALIDATION_TMP)/povfit --dcfit $(DCFIT) $(VALIDATION_TOOLS))
 CHECK_TARGETS += check-validation-povfit
 
+
+.PHONY: check-validation-bias
+check-validation-bias: $(VALIDATION_BINS)
+	$(call validation_run,validation-bias,dcval.bias,--size 16 --spp 8 --spp-reference 1024 --out $(VALIDATION_TMP)/bias --data $(DC_DATA) $(VALIDATION_TOOLS))
+CHECK_TARGETS += check-validation-bias
+
+#==== make validate ========================================================
+# The same suites at full size, then the report. Expensive reference renders
+# are cached by content under $(VALIDATION_OUT)/cache; every result line
+# still goes to $(VALIDATION_OUT)/results so a failure is visible.
+
+VALIDATION_RESULTS := $(VALIDATION_OUT)/results
+
+.PHONY: validate
+validate: $(VALIDATION_BINS)
+	@rm -rf $(VALIDATION_RESULTS); mkdir -p $(VALIDATION_RESULTS) $(VALIDATION_OUT)
+	@$(VALIDATION_DEPS_OK)
+	@rc=0; \
+	$(DCFIT) library --plugins $(BUILD)/plugins --rays 256 --json $(VALIDATION_OUT)/fit-library.json \
+	    --result $(VALIDATION_RESULTS)/fit-library.result > $(VALIDATION_OUT)/fit-library.log 2>&1 || rc=1; \
+	grep -E 'FAIL|passed' $(VALIDATION_OUT)/fit-library.log; \
+	$(VALIDATION_ENV) $(VALIDATION_PY) -m dcval.povray_fit --size 64 --out $(VALIDATION_OUT)/povfit --dcfit $(DCFIT) \
+	    $(VALIDATION_TOOLS) --result $(VALIDATION_RESULTS)/validation-povfit.result || rc=1; \
+	$(VALIDATION_ENV) $(VALIDATION_PY) -m dcval.povray_compare --size 64 --quality 4 --out $(VALIDATION_OUT)/povray \
+	    $(VALIDATION_TOOLS) --result $(VALIDATION_RESULTS)/validation-povray.result || rc=1; \
+	$(VALIDATION_ENV) $(VALIDATION_PY) -m dcval.bias --size 32 --spp 16 --spp-reference 8192 --out $(VALIDATION_OUT)/bias \
+	    --cache $(VALIDATION_OUT)/cache --data $(DC_DATA) $(VALIDATION_TOOLS) \
+	    --result $(VALIDATION_RESULTS)/validation-bias.result || rc=1; \
+	$(VALIDATION_ENV) $(VALIDATION_PY) -m dcval.report --out $(VALIDATION_OUT) || rc=1; \
+	tests/summarize.sh $(VALIDATION_RESULTS) && [ $$rc -eq 0 ]; rc=$$?; \
+	echo "validate: report in $(VALIDATION_OUT)/report.md"; exit $$rc
+
 CLEAN_DIRS += $(VALIDATION_OUT)

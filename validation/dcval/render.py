@@ -55,3 +55,26 @@ def run_dcrender(dcrender: str, scene_path: str, exr_path: str, plugin_path: str
     if run.returncode != 0 or not os.path.exists(exr_path):
         raise RuntimeError(f"dcrender failed on {scene_path} (exit {run.returncode}): {run.stderr.strip()}")
     return seconds
+
+
+def run_dcrender_many(dcrender: str, jobs, plugin_path: str, threads: int = 2):
+    """Run several dcrender jobs (scene_path, exr_path, seed) at once, sharing
+    the threads between them (small images are one tile, so one render
+    cannot use two threads); returns the wall time of each."""
+    require_file(dcrender, "dcrender")
+    per = max(1, threads // max(1, len(jobs)))
+    procs = []
+    for scene_path, exr_path, seed in jobs:
+        args = [dcrender, scene_path, "-o", exr_path, "-q", "-t", str(per), "--seed", str(seed),
+                "--plugin-path", plugin_path]
+        procs.append((time.monotonic(), subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                                          text=True), scene_path, exr_path))
+    seconds, errors = [], []
+    for start, proc, scene_path, exr_path in procs:
+        _, err = proc.communicate()
+        seconds.append(time.monotonic() - start)
+        if proc.returncode != 0 or not os.path.exists(exr_path):
+            errors.append(f"dcrender failed on {scene_path} (exit {proc.returncode}): {err.strip()}")
+    if errors:
+        raise RuntimeError("; ".join(errors))
+    return seconds
