@@ -44,9 +44,15 @@ $(DCRENDER): $(DCRENDER_OBJS) $(LIB_A) | $(DCRENDER_OCIO_CONFIG)
 	$(CXX) -o $@ $(DCRENDER_OBJS) $(LIB_A) $(DCRENDER_LIBS) $(LIB_LIBS)
 
 # make demo: the procedural noise cloud of scenes/demo.json over a ground
-# plane, to out/demo.exr and out/demo.png.
+# plane, to out/demo.exr and out/demo.png; then the same kind of cloud baked
+# to an OpenVDB grid by dcbake and rendered through vdb.so
+# (scenes/vdb_demo.json), to out/vdb_demo.exr and out/vdb_demo.png.
 .PHONY: demo
 demo: all
 	@mkdir -p $(OUT)
-	$(DCRENDER) scenes/demo.json -o $(OUT)/demo.exr --png $(OUT)/demo.png \
-	    --plugin-path $(BUILD)/plugins
+	$(DCRENDER) scenes/demo.json -o $(OUT)/demo.exr --png $(OUT)/demo.png
+	$(BUILD)/bin/dcbake --plugin $(BUILD)/plugins/noise.so --shader noise --param density=5 \
+	    --param albedo=0.95 --param g=0.3 --param frequency=1.6 --param octaves=5 \
+	    --param coverage=0.4 --param falloff=0.35 --param seed=7 --resolution 160 \
+	    -o $(OUT)/vdb_cloud.vdb
+	$(DCRENDER) scenes/vdb_demo.json -o $(OUT)/vdb_demo.exr --png $(OUT)/vdb_demo.png
