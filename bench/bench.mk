@@ -1,0 +1,61 @@
+# bench/bench.mk - `make bench`: the performance harness (docs/PERFORMANCE.md).
+#
+#   make bench                     everything: scaling in N, equal error, integrator
+#                                  overhead, batched evaluation, threads; a table on
+#                                  stdout, $(OUT)/bench/results.csv and PNG plots
+#   make bench BENCH_ARGS=--quick  a fast pass over the same code (smaller sweeps)
+#   make bench BENCH_LIB_DIR=DIR   measure a patched copy of lib/ kept in DIR
+#
+# Not part of `make check`. The harness links its own copy of the library,
+# compiled from $(BENCH_LIB_DIR) with $(BENCH_OPT) into $(BUILD)/bench/; the
+# library proper keeps the top-level flags. References for the equal-error
+# section are cached under $(OUT)/bench/ (the first run builds them).
+
+BENCH_DIR      := $(BUILD)/bench
+BENCH_OPT      ?= -O3 -march=native -g
+BENCH_LIB_DIR  ?= lib
+BENCH_ARGS     ?=
+BENCH_BIN      := $(BENCH_DIR)/dcbench
+BENCH_PYTHON   := /usr/bin/python3
+
+BENCH_LIB_SRCS := $(wildcard $(BENCH_LIB_DIR)/*.c) plugins/homogeneous/homogeneous_shader.c
+BENCH_LIB_OBJS := $(patsubst %.c,$(BENCH_DIR)/obj/lib/%.o,$(BENCH_LIB_SRCS))
+BENCH_LIB_A    := $(BENCH_DIR)/libdecoupled-bench.a
+BENCH_SRCS     := $(wildcard bench/*.c)
+BENCH_OBJS     := $(patsubst bench/%.c,$(BENCH_DIR)/obj/%.o,$(BENCH_SRCS))
+
+BENCH_LIB_CFLAGS := $(CSTD) $(WARN) $(BENCH_OPT) -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 \
+                    -Iinclude -I$(BENCH_LIB_DIR) -Iplugins/homogeneous
+BENCH_CFLAGS     := $(CSTD) $(WARN) $(BENCH_OPT) -D_XOPEN_SOURCE=700 -Iinclude -pthread
+
+DEPS_PACKAGES += python3-matplotlib
+CLEAN_DIRS    += $(BENCH_DIR)
+
+$(BENCH_DIR)/obj/lib/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(BENCH_LIB_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(BENCH_LIB_A): $(BENCH_LIB_OBJS)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(BENCH_DIR)/obj/%.o: bench/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(BENCH_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(BENCH_BIN): $(BENCH_OBJS) $(BENCH_LIB_A)
+	$(CC) -pthread -o $@ $(BENCH_OBJS) $(BENCH_LIB_A) $(LIB_LIBS)
+
+.PHONY: bench
+bench: $(BENCH_BIN) $(PLUGINS) $(TOOLS)
+	@$(BENCH_PYTHON) -c 'import matplotlib' 2>/dev/null || { \
+	  echo "bench: $(BENCH_PYTHON) cannot import matplotlib (python3-matplotlib); run 'make deps'" >&2; exit 1; }
+	@test -f $(DC_DATA)/vdb/wdas_cloud_sixteenth.vdb || { \
+	  echo "bench: $(DC_DATA)/vdb/wdas_cloud_sixteenth.vdb not found; set DC_DATA" >&2; exit 1; }
+	@mkdir -p $(OUT)/bench
+	@$(BENCH_BIN) --data $(DC_DATA) --plugins $(BUILD)/plugins --out $(OUT)/bench \
+	    --dcrender $(BUILD)/bin/dcrender $(BENCH_ARGS) | tee $(OUT)/bench/stdout.txt; \
+	  test $${PIPESTATUS[0]} -eq 0
+	@MPLBACKEND=Agg $(BENCH_PYTHON) bench/plot.py $(OUT)/bench
+
+-include $(BENCH_OBJS:.o=.d) $(BENCH_LIB_OBJS:.o=.d)

@@ -1,0 +1,115 @@
+/*
+ * dcbench.c - the performance harness of the decoupled library: five
+ * sections (scaling in N, equal error, integrator overhead, batched
+ * evaluation, threads), a table on stdout, results.csv in the output
+ * folder, and a last line of stdout that sums it all up:
+ *   bench: N=100 L=1 points_ratio_dense=... threads2=...
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "clock.h"
+#include "sections.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: dcbench --data DIR --plugins DIR --out DIR [options]\n"
+            "  --data DIR       folder holding vdb/wdas_cloud_sixteenth.vdb and vdb/smoke.vdb\n"
+            "  --plugins DIR    folder holding vdb.so\n"
+            "  --out DIR        results.csv, cached references, scratch files\n"
+            "  --dcrender FILE  the host renderer, for the threads section (optional)\n"
+            "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads\n"
+            "  --regimes IDS    equal-error regimes to run (default abcd)\n"
+            "  --threads N      threads for building references and sweeping (default 2)\n"
+            "  --quick          smaller sweeps: checks the harness, not the library\n");
+}
+
+static int wants(const char *list, const char *name)
+{
+    if (!list) return 1;
+    const size_t n = strlen(name);
+    for (const char *p = list; (p = strstr(p, name)); p += n)
+        if ((p == list || p[-1] == ',') && (p[n] == ',' || p[n] == '\0')) return 1;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    bench_options opt;
+    memset(&opt, 0, sizeof opt);
+    opt.threads = 2;
+    opt.regimes = "abcd";
+    const char *sections = NULL;
+    static const struct option longs[] = {
+        {"data", required_argument, NULL, 'd'},     {"plugins", required_argument, NULL, 'p'},
+        {"out", required_argument, NULL, 'o'},      {"dcrender", required_argument, NULL, 'r'},
+        {"sections", required_argument, NULL, 's'}, {"regimes", required_argument, NULL, 'g'},
+        {"threads", required_argument, NULL, 't'},  {"quick", no_argument, NULL, 'q'},
+        {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
+    int c;
+    while ((c = getopt_long(argc, argv, "h", longs, NULL)) != -1) {
+        switch (c) {
+        case 'd': opt.paths.data_dir = optarg; break;
+        case 'p': opt.paths.plugin_dir = optarg; break;
+        case 'o': opt.paths.out_dir = optarg; break;
+        case 'r': opt.paths.dcrender = optarg; break;
+        case 's': sections = optarg; break;
+        case 'g': opt.regimes = optarg; break;
+        case 't':
+            opt.threads = atoi(optarg);
+            if (opt.threads < 1 || opt.threads > 8) {
+                fprintf(stderr, "dcbench: --threads %s is not in [1, 8]\n", optarg);
+                return 2;
+            }
+            break;
+        case 'q': opt.quick = 1; break;
+        case 'h': usage(stdout); return 0;
+        default: usage(stderr); return 2;
+        }
+    }
+    if (!opt.paths.data_dir || !opt.paths.plugin_dir || !opt.paths.out_dir || optind != argc) {
+        usage(stderr);
+        return 2;
+    }
+    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads"};
+    if (sections) {
+        char copy[256];
+        snprintf(copy, sizeof copy, "%s", sections);
+        for (char *tok = strtok(copy, ","); tok; tok = strtok(NULL, ",")) {
+            int ok = 0;
+            for (size_t i = 0; i < sizeof known / sizeof known[0]; ++i) ok |= strcmp(tok, known[i]) == 0;
+            if (!ok) {
+                fprintf(stderr, "dcbench: --sections: unknown section '%s'\n", tok);
+                return 2;
+            }
+        }
+    }
+    if (mkdir(opt.paths.out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "dcbench: cannot create '%s': %s\n", opt.paths.out_dir, strerror(errno));
+        return 1;
+    }
+    char csv[4096];
+    snprintf(csv, sizeof csv, "%s/results.csv", opt.paths.out_dir);
+    results res;
+    if (!results_open(&res, csv)) {
+        fprintf(stderr, "dcbench: cannot write '%s': %s\n", csv, strerror(errno));
+        return 1;
+    }
+    const double t0 = clock_wall();
+    int bad = 0;
+    if (wants(sections, "scaling")) bad |= section_scaling(&opt, &res);
+    if (wants(sections, "error")) bad |= section_equal_error(&opt, &res);
+    if (wants(sections, "overhead")) bad |= section_overhead(&opt, &res);
+    if (wants(sections, "batching")) bad |= section_batching(&opt, &res);
+    if (wants(sections, "threads")) bad |= section_threads(&opt, &res);
+    results_close(&res);
+    fprintf(stderr, "dcbench: %.0f s; results in %s\n", clock_wall() - t0, csv);
+    if (bad) fprintf(stderr, "dcbench: some sections failed (see above)\n");
+    printf("bench: N=100 L=1%s\n", res.summary);
+    return bad ? 1 : 0;
+}

@@ -1,0 +1,64 @@
+/*
+ * regimes.c - the four equal-error regimes.
+ *
+ * (a) the WDAS cloud under one point light, one camera ray through each
+ *     pixel centre: no pixel anti-aliasing to hide step noise behind;
+ * (b) the cloud under eight coloured spherical lights, 16+ rays per pixel;
+ * (c) the cloud with multiple scattering (4 bounces after the first), one
+ *     spherical light, 64+ rays per pixel, secondary segments marched at
+ *     half the camera step rate;
+ * (d) smoke.vdb made dense (most camera rays see optical depth > 10), one
+ *     spherical light, 16+ rays per pixel.
+ *
+ * Reference step rates: the cloud's mean is within 0.1% of the unbiased
+ * estimator's at rate 2 (0.02% at 4); the dense smoke needs rate 8 (its
+ * bias falls about 4x per halving of the step: 21% at 0.5, 6% at 1, 1% at
+ * 2). Images are small because the time to an error level grows with the
+ * pixel count while the relative error does not.
+ */
+#include <stddef.h>
+
+#include "regimes.h"
+#include "stage.h"
+
+static void stage_a(scene *sc, float aspect)
+{
+    stage_cloud_front(sc, aspect);
+    stage_point_sun(sc);
+}
+
+static void stage_b(scene *sc, float aspect)
+{
+    stage_cloud_front(sc, aspect);
+    stage_eight_spheres(sc);
+}
+
+static void stage_c(scene *sc, float aspect)
+{
+    stage_cloud_front(sc, aspect);
+    stage_one_sphere(sc);
+}
+
+static void stage_d(scene *sc, float aspect)
+{
+    stage_smoke_base(sc, aspect);
+    stage_one_sphere(sc);
+}
+
+static const regime regimes[] = {
+    {'a', "a_cloud_point", "WDAS cloud, one point light, 1 ray per pixel centre",
+     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 1}, stage_a, 32, 32, 1, 1, 1, 0, 1.0f, 4.0f, 32, 0.003, 0.01},
+    {'b', "b_cloud_eight_lights", "WDAS cloud, 8 coloured sphere lights, 16+ rays per pixel",
+     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 1}, stage_b, 16, 16, 0, 16, 0, 0, 1.0f, 2.0f, 16, 0.004, 0.015},
+    {'c', "c_cloud_multiple", "WDAS cloud, multiple scattering (4 bounces), 1 sphere light, 64+ rays per pixel",
+     {MEDIUM_CLOUD, 0, 0.05f, 0.95f, 0.3f, 0, NULL, 1}, stage_c, 12, 12, 0, 64, 0, 4, 0.5f, 2.0f, 8, 0.004, 0.015},
+    {'d', "d_dense_smoke", "smoke.vdb, optical depth > 10, 1 sphere light, 16+ rays per pixel",
+     {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 1}, stage_d, 12, 16, 0, 16, 0, 0, 1.0f, 8.0f, 16, 0.004, 0.03},
+};
+
+const regime *regime_find(char id)
+{
+    for (size_t i = 0; i < sizeof regimes / sizeof regimes[0]; ++i)
+        if (regimes[i].id == id) return &regimes[i];
+    return NULL;
+}

@@ -1,0 +1,36 @@
+/*
+ * regimes.h - the four equal-error regimes: a medium, its staging, an image
+ * size, how camera rays are placed, the scattering order, and the minimum
+ * camera rays per pixel.
+ */
+#ifndef BENCH_REGIMES_H
+#define BENCH_REGIMES_H
+
+#include <stdint.h>
+
+#include "scene.h"
+
+typedef struct regime {
+    char id;            /* 'a' .. 'd' */
+    const char *name;   /* for files and the CSV */
+    const char *title;  /* one line for the table */
+    scene_options medium;
+    void (*stage)(scene *sc, float aspect);
+    int width, height;
+    int pixel_center;   /* camera rays through pixel centres only */
+    uint32_t min_rpp;   /* camera rays per pixel: the first checkpoint */
+    int fixed_rpp;      /* rays per pixel may not grow (regime a) */
+    int max_bounces;
+    float indirect_factor; /* step rate of secondary segments / camera step rate */
+    /* The reference: decoupled marching at a fine step with many light
+     * samples, run until its noise is below ref_noise; its bias is checked
+     * against the unbiased estimator run to check_noise. */
+    float ref_rate;
+    uint32_t ref_L;
+    double ref_noise, check_noise;
+} regime;
+
+/*! regime_find() : the regime with this id, or NULL. */
+const regime *regime_find(char id);
+
+#endif

@@ -1,0 +1,63 @@
+/*
+ * render.h - rendering a scene into an image with one estimator
+ * configuration, on one or more threads, with optional multiple scattering
+ * (path continuation implemented here over the public API).
+ */
+#ifndef BENCH_RENDER_H
+#define BENCH_RENDER_H
+
+#include <stdint.h>
+
+#include "decoupled.h"
+#include "free_flight.h"
+#include "image.h"
+#include "scene.h"
+
+#define RENDER_MAX_THREADS 8
+
+/* One estimator configuration. */
+typedef struct render_settings {
+    dc_estimator estimator;
+    float step_rate;        /* camera rays and their shadow rays */
+    float indirect_rate;    /* secondary path segments and their shadow rays */
+    uint32_t light_samples; /* L (decoupled) */
+    dc_jitter jitter;
+    int max_bounces;        /* scattering events after the first; 0 = single scattering */
+    int pixel_center;       /* 1: every camera ray through its pixel centre */
+} render_settings;
+
+/*! render_settings_init() : decoupled, rate 1, L 1, per-step jitter,
+ *  single scattering, random positions in the pixel. */
+void render_settings_init(render_settings *rs);
+
+/* Per-thread buffers for rendering one scene, kept warm across passes. */
+typedef struct renderer {
+    const scene *sc;
+    int threads;
+    dc_segments *seg[RENDER_MAX_THREADS];
+    free_flight_scratch *flight[RENDER_MAX_THREADS];
+    dc_stats stats;      /* of the last pass, summed over threads */
+    double cpu_seconds;  /* of the last pass, summed over threads */
+    double wall_seconds; /* of the last pass */
+} renderer;
+
+/*! renderer_create() : buffers for threads (1..RENDER_MAX_THREADS) threads. */
+dc_status renderer_create(renderer *r, const scene *sc, int threads);
+void renderer_destroy(renderer *r);
+
+/*! render_pass() : add samples [first, first + count) of every pixel to
+ *  img (sample s of pixel p always gets the same random numbers for a given
+ *  seed). With one thread the work runs on the calling thread.
+ *  @return DC_OK or the first failure. */
+dc_status render_pass(renderer *r, const render_settings *rs, uint64_t seed, uint32_t first, uint32_t count,
+                      image *img);
+
+/*! render_sample() : radiance of one camera ray, on thread slot tid of r.
+ *  Exposed for the sections that count per-ray work. */
+dc_status render_sample(const renderer *r, int tid, const render_settings *rs, const dc_ray *camera_ray,
+                        float radiance[3]);
+
+/*! bench_hash() : a 64-bit mix (splitmix64 finaliser) for deriving seeds. */
+uint64_t bench_hash(uint64_t x);
+
+#endif

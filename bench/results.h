@@ -1,0 +1,47 @@
+/*
+ * results.h - where the sections put their numbers: rows of
+ * results.csv (one measurement per row) and key=value pairs of the summary
+ * line that ends the benchmark's output.
+ */
+#ifndef BENCH_RESULTS_H
+#define BENCH_RESULTS_H
+
+#include <stdio.h>
+
+/* What a measurement belongs to; NULL strings and negative numbers are
+ * written as empty fields. */
+typedef struct row_key {
+    const char *section;   /* "scaling", "equal_error", ... */
+    const char *case_name; /* medium or regime */
+    const char *estimator; /* "decoupled", "brute_force", "reference" */
+    double N;              /* steps per camera ray (scaling) */
+    double L;              /* light samples */
+    double step_rate;
+    const char *jitter;
+    double rpp;            /* camera rays per pixel */
+} row_key;
+
+/*! row_key_empty() : a key with every field unset. */
+row_key row_key_empty(const char *section, const char *case_name, const char *estimator);
+
+typedef struct results {
+    FILE *csv;
+    char summary[2048];
+} results;
+
+/*! results_open() : create (truncate) the CSV at path and write its header.
+ *  @return 1 on success. */
+int results_open(results *r, const char *path);
+void results_close(results *r);
+
+/*! results_row() : one measurement. */
+void results_row(results *r, const row_key *key, const char *metric, double value);
+
+/*! results_summary() : append "key=value" (value printed with %.3g, or
+ *  "na" when not finite) to the summary line. */
+void results_summary(results *r, const char *key, double value);
+
+/*! jitter_name() : "step", "ray" or "midpoint". */
+const char *jitter_name(int jitter);
+
+#endif

@@ -1,0 +1,65 @@
+/*
+ * scene.h - the media the benchmark renders, each in a committed context,
+ * with a camera and lights chosen by the section that uses it.
+ */
+#ifndef BENCH_SCENE_H
+#define BENCH_SCENE_H
+
+#include "camera.h"
+#include "decoupled.h"
+#include "lights.h"
+#include "shader_params.h"
+#include "timed_shader.h"
+
+/* Where the benchmark finds its inputs and puts its outputs. */
+typedef struct bench_paths {
+    const char *data_dir;   /* holds vdb/wdas_cloud_sixteenth.vdb, vdb/smoke.vdb */
+    const char *plugin_dir; /* holds vdb.so */
+    const char *out_dir;    /* results, plots, cached references */
+    const char *dcrender;   /* the host renderer, for the threads section */
+} bench_paths;
+
+typedef enum medium_kind {
+    MEDIUM_DENSE,       /* "bench_dense": fixed step count, every step scatters */
+    MEDIUM_CLOUD,       /* the WDAS cloud (1/16 resolution) through vdb.so */
+    MEDIUM_SMOKE,       /* smoke.vdb through vdb.so */
+    MEDIUM_HOMOGENEOUS  /* the built-in constant medium */
+} medium_kind;
+
+typedef struct scene_options {
+    medium_kind medium;
+    int dense_samples;          /* MEDIUM_DENSE: steps per interval at rate 1 */
+    float density;              /* dense: mean extinction; vdb: density_scale; homogeneous: sigma_t */
+    float albedo;
+    float g;                    /* vdb and homogeneous */
+    int timed;                  /* wrap the shader in the timing shim */
+    const dc_allocator *allocator; /* NULL: the library's default */
+    int own_instance;           /* also instantiate the shader outside the context */
+} scene_options;
+
+typedef struct scene {
+    dc_context *ctx;
+    const dc_shader_desc *inner; /* the medium's shader */
+    timed_shader timed;          /* in use when options.timed */
+    shader_instance own;         /* when options.own_instance */
+    int has_own;
+    float lower[3], upper[3];    /* world bounds of the medium */
+    camera cam;
+    light_set lights;
+    scene_options options;
+} scene;
+
+/*! scene_create() : build and commit the context for opt. The scene must
+ *  not move afterwards (the context holds pointers into it). The camera and
+ *  lights are left for the caller. @return DC_OK or the failure (message on
+ *  stderr). */
+dc_status scene_create(scene *sc, const bench_paths *paths, const scene_options *opt);
+
+/*! scene_destroy() : release the context and the own instance. */
+void scene_destroy(scene *sc);
+
+/*! scene_center() / scene_extent() : centre and size of the world bounds. */
+void scene_center(const scene *sc, float out[3]);
+void scene_extent(const scene *sc, float out[3]);
+
+#endif

@@ -1,0 +1,247 @@
+/*
+ * section_equal_error.c - the time each estimator needs to reach a relative
+ * RMSE of 10%, 3% and 1% in four regimes, with the configuration that got
+ * there first, against a cached reference (ground_truth.h).
+ *
+ * Times are thread CPU seconds of single-threaded renders (opt->threads
+ * chains run side by side), so other load on the machine does not enter.
+ * A level no configuration reached within the budget is extrapolated from
+ * the best chain's last checkpoint with error ~ time^-1/2, and marked "~".
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "ground_truth.h"
+#include "regimes.h"
+#include "render.h"
+#include "sections.h"
+#include "sweep.h"
+
+enum { EST_DECOUPLED, EST_BRUTE, EST_TRACKING, EST_COUNT };
+static const char *const est_names[EST_COUNT] = {"decoupled", "brute_force", "tracking"};
+static const dc_estimator est_kind[EST_COUNT] = {DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_BRUTE_FORCE,
+                                                 DC_ESTIMATOR_REFERENCE};
+
+/* What the medium looks like to the camera at step rate 1. */
+typedef struct medium_facts {
+    double hit;        /* share of camera rays that meet the medium */
+    double deep;       /* of those, share with optical depth > 10 */
+    double scattering; /* share of camera steps that scatter */
+} medium_facts;
+
+static int measure_medium(const regime *g, const scene *sc, medium_facts *out)
+{
+    dc_segments *seg;
+    if (dc_segments_create(sc->ctx, &seg) != DC_OK) return 0;
+    double hit = 0, deep = 0, segments = 0;
+    for (int y = 0; y < g->height; ++y)
+        for (int x = 0; x < g->width; ++x) {
+            dc_ray ray;
+            camera_ray(&sc->cam, (x + 0.5f) / (float)g->width, (y + 0.5f) / (float)g->height, 1, &ray);
+            if (dc_march(sc->ctx, &ray, NULL, seg) != DC_OK) {
+                dc_segments_destroy(seg);
+                return 0;
+            }
+            float t0, t1, od[3];
+            dc_segments_range(seg, &t0, &t1);
+            dc_segments_optical_depth(seg, t1, od);
+            segments += dc_segments_count(seg);
+            if (dc_segments_count(seg) == 0) continue;
+            hit += 1;
+            deep += od[0] > 10.0f;
+        }
+    dc_stats st;
+    dc_segments_stats(seg, &st);
+    out->hit = hit / (g->width * g->height);
+    out->deep = hit > 0 ? deep / hit : 0.0;
+    out->scattering = st.steps ? segments / (double)st.steps : 0.0;
+    dc_segments_destroy(seg);
+    return 1;
+}
+
+/* The configurations each estimator tries. */
+static void add_chains(const bench_options *opt, const regime *g, int est, sweep *s)
+{
+    static const float dec_rates[] = {0.25f, 0.5f, 1.0f, 2.0f, 4.0f};
+    static const float brute_rates[] = {0.125f, 0.25f, 0.5f, 1.0f, 2.0f, 4.0f};
+    static const uint32_t Ls[] = {1, 4, 16};
+    static const dc_jitter jitters[] = {DC_JITTER_PER_STEP, DC_JITTER_PER_RAY, DC_JITTER_MIDPOINT};
+    const int nj = opt->quick ? 2 : 3;
+    render_settings rs;
+    render_settings_init(&rs);
+    rs.estimator = est_kind[est];
+    rs.pixel_center = g->pixel_center;
+    rs.max_bounces = g->max_bounces;
+    if (est == EST_TRACKING) {
+        sweep_add(s, &rs, 0);
+        return;
+    }
+    for (int j = 0; j < nj; ++j) {
+        rs.jitter = jitters[j];
+        if (est == EST_BRUTE) {
+            const int first = opt->quick ? 2 : 0, last = g->fixed_rpp ? 6 : 5;
+            for (int r = first; r < (opt->quick ? 4 : last); ++r) {
+                rs.step_rate = brute_rates[r];
+                rs.indirect_rate = rs.step_rate * g->indirect_factor;
+                sweep_add(s, &rs, 0);
+            }
+            continue;
+        }
+        const int first = opt->quick ? 1 : 0, last = opt->quick ? 3 : g->fixed_rpp ? 5 : 4;
+        for (int r = first; r < last; ++r) {
+            rs.step_rate = dec_rates[r];
+            rs.indirect_rate = rs.step_rate * g->indirect_factor;
+            if (g->fixed_rpp) { /* L doubles along the chain */
+                rs.light_samples = 1;
+                sweep_add(s, &rs, 1);
+                continue;
+            }
+            for (int l = 0; l < (opt->quick ? 2 : 3); ++l) {
+                rs.light_samples = Ls[l];
+                sweep_add(s, &rs, 0);
+            }
+        }
+    }
+}
+
+static row_key chain_key(const regime *g, int est, const chain *c, double rpp, uint32_t L)
+{
+    row_key k = row_key_empty("equal_error", g->name, est_names[est]);
+    if (est != EST_TRACKING) {
+        k.step_rate = c->rs.step_rate;
+        k.jitter = jitter_name(c->rs.jitter);
+    }
+    if (est == EST_DECOUPLED) k.L = L;
+    k.rpp = rpp;
+    return k;
+}
+
+static void print_level(const regime *g, int est, const sweep *s, int l, const level_time *brute)
+{
+    const level_time *t = &s->best[l];
+    printf("%4.0f%%  %-12s", 100.0 * sweep_levels[l], est_names[est]);
+    if (t->chain < 0 || !isfinite(t->seconds)) {
+        printf(" %9s   (not reached: every configuration stopped on bias or budget)\n", "-");
+        return;
+    }
+    const chain *c = &s->chains[t->chain];
+    printf(" %s%8.3g", t->extrapolated ? "~" : " ", t->seconds);
+    if (est == EST_TRACKING) printf(" %6s %4s %-8s", "-", "-", "-");
+    else if (est == EST_DECOUPLED) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
+    else printf(" %6g %4s %-8s", (double)c->rs.step_rate, "-", jitter_name(c->rs.jitter));
+    printf(" %7.0f", g->fixed_rpp ? 1.0 : t->rpp);
+    if (est != EST_BRUTE && brute->chain >= 0 && isfinite(brute->seconds))
+        printf("   %s%.2fx", brute->extrapolated || t->extrapolated ? "~" : "", brute->seconds / t->seconds);
+    printf("\n");
+}
+
+static int run_regime(const bench_options *opt, results *res, const regime *g)
+{
+    static scene sc;
+    if (scene_create(&sc, &opt->paths, &g->medium) != DC_OK) return 1;
+    g->stage(&sc, (float)g->width / (float)g->height);
+    printf("\n== Equal error (%c) %s: %dx%d ==\n", g->id, g->title, g->width, g->height);
+    medium_facts mf;
+    if (!measure_medium(g, &sc, &mf)) goto fail;
+    printf("medium at step rate 1: %.0f%% of camera rays meet it, %.0f%% of those see optical depth > 10, "
+           "%.0f%% of steps scatter\n",
+           100 * mf.hit, 100 * mf.deep, 100 * mf.scattering);
+    row_key mk = row_key_empty("equal_error", g->name, NULL);
+    results_row(res, &mk, "rays_meeting_medium", mf.hit);
+    results_row(res, &mk, "rays_optical_depth_over_10", mf.deep);
+    results_row(res, &mk, "steps_scattering", mf.scattering);
+
+    ground_truth gt;
+    if (!ground_truth_get(opt, g, &sc, &gt)) goto fail;
+    printf("reference: decoupled at step rate %g, L %u, %llu rays per pixel: noise %.2f%% (%s; built in %.0f s)\n",
+           (double)g->ref_rate, (unsigned)g->ref_L, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
+           gt.cached ? "cached" : "new", gt.ref_seconds);
+    printf("unbiased check (tracking, %llu rays per pixel, noise %.2f%%, built in %.0f s): mean differs by "
+           "%+.2f%% +- %.2f%%, RMS difference beyond noise %.2f%%\n",
+           (unsigned long long)gt.check.samples, 100 * gt.check_noise, gt.check_seconds, 100 * gt.mean_bias,
+           100 * gt.mean_bias_error, 100 * gt.rms_bias);
+    results_row(res, &mk, "reference_noise", gt.ref_noise);
+    results_row(res, &mk, "reference_rpp", (double)gt.ref.samples);
+    results_row(res, &mk, "reference_build_s", gt.ref_seconds);
+    results_row(res, &mk, "check_noise", gt.check_noise);
+    results_row(res, &mk, "check_build_s", gt.check_seconds);
+    results_row(res, &mk, "reference_mean_bias", gt.mean_bias);
+    results_row(res, &mk, "reference_mean_bias_error", gt.mean_bias_error);
+    results_row(res, &mk, "reference_rms_bias", gt.rms_bias);
+
+    static sweep sweeps[EST_COUNT];
+    for (int e = 0; e < EST_COUNT; ++e) {
+        sweep *s = &sweeps[e];
+        memset(s, 0, sizeof *s);
+        s->g = g;
+        s->sc = &sc;
+        s->ref = &gt.ref;
+        s->jobs = opt->threads;
+        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 10.0 : 30.0;
+        s->chain_cap = opt->quick ? 1.0 : 8.0;
+        s->seed = 0x5eed000000000000ull ^ ((uint64_t)g->id << 32) ^ (uint64_t)e;
+        add_chains(opt, g, e, s);
+        if (!sweep_run(s)) {
+            ground_truth_destroy(&gt);
+            goto fail;
+        }
+        for (int i = 0; i < s->count; ++i) {
+            const chain *c = &s->chains[i];
+            for (int k = 0; k < c->count; ++k) {
+                row_key key = chain_key(g, e, c, c->cp[k].rpp, c->cp[k].L);
+                results_row(res, &key, "time_s", c->cp[k].seconds);
+                results_row(res, &key, "rmse", c->cp[k].rmse);
+            }
+        }
+        fprintf(stderr, "dcbench: %s %s: %d configurations, %.1f CPU s\n", g->name, est_names[e], s->count,
+                s->spent);
+    }
+    printf("level estimator       CPU s   rate    L jitter       rpp   brute/this\n");
+    for (int l = 0; l < SWEEP_LEVELS; ++l) {
+        for (int e = 0; e < EST_COUNT; ++e) {
+            print_level(g, e, &sweeps[e], l, &sweeps[EST_BRUTE].best[l]);
+            const level_time *t = &sweeps[e].best[l];
+            char metric[64];
+            snprintf(metric, sizeof metric, "time_to_%.0fpct", 100 * sweep_levels[l]);
+            if (t->chain >= 0) {
+                row_key key = chain_key(g, e, &sweeps[e].chains[t->chain], t->rpp, t->L);
+                results_row(res, &key, metric, t->seconds);
+                snprintf(metric, sizeof metric, "extrapolated_%.0fpct", 100 * sweep_levels[l]);
+                results_row(res, &key, metric, t->extrapolated);
+            }
+        }
+        const level_time *b = &sweeps[EST_BRUTE].best[l], *d = &sweeps[EST_DECOUPLED].best[l];
+        const double speedup = b->chain >= 0 && d->chain >= 0 ? b->seconds / d->seconds : NAN;
+        row_key sk = row_key_empty("equal_error", g->name, "decoupled");
+        char metric[64];
+        snprintf(metric, sizeof metric, "speedup_%.0fpct", 100 * sweep_levels[l]);
+        results_row(res, &sk, metric, speedup);
+        const int want = (g->id == 'a' && l <= 1) || (g->id != 'a' && l == 1);
+        if (want) {
+            snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, 100 * sweep_levels[l]);
+            results_summary(res, metric, speedup);
+        }
+    }
+    ground_truth_destroy(&gt);
+    scene_destroy(&sc);
+    return 0;
+fail:
+    fprintf(stderr, "dcbench: equal-error regime (%c) failed\n", g->id);
+    scene_destroy(&sc);
+    return 1;
+}
+
+int section_equal_error(const bench_options *opt, results *res)
+{
+    int bad = 0;
+    for (const char *id = opt->regimes; *id; ++id) {
+        const regime *g = regime_find(*id);
+        if (!g) {
+            fprintf(stderr, "dcbench: no equal-error regime '%c' (they are a, b, c, d)\n", *id);
+            return 1;
+        }
+        bad |= run_regime(opt, res, g);
+    }
+    return bad;
+}

@@ -1,0 +1,178 @@
+/*
+ * section_overhead.c - how much of a render is the integrator rather than
+ * the shader: each medium's shader is wrapped in the timing shim
+ * (timed_shader.h) and the time inside eval() is set against the render's
+ * CPU time, for a trivial shader (homogeneous) and for the VDB shader.
+ * "!eval" is the share outside eval(); "!shader" the share outside every
+ * shader callback (samples() and majorant() are called once per interval
+ * of every camera and shadow ray).
+ * Then the allocations per ray once warm, counted through the context's
+ * allocator, for every estimator and for path continuation.
+ */
+#include <math.h>
+#include <stdio.h>
+
+#include "counting_allocator.h"
+#include "render.h"
+#include "sections.h"
+#include "stage.h"
+
+#define OVERHEAD_SIZE 64
+#define OVERHEAD_SEED 0x0ca7ull
+
+typedef struct overhead_case {
+    const char *name;
+    medium_kind medium;
+    float density, rate;
+} overhead_case;
+
+/* The homogeneous box needs one sample; a rate of 100 gives it 100 steps
+ * per camera ray, like the other media. */
+static const overhead_case cases[] = {
+    {"homogeneous", MEDIUM_HOMOGENEOUS, 1.0f, 100.0f},
+    {"vdb", MEDIUM_CLOUD, 0.05f, 1.0f},
+};
+
+static void stage_case(scene *sc, medium_kind medium)
+{
+    if (medium == MEDIUM_CLOUD) {
+        stage_cloud_front(sc, 1.0f);
+        stage_point_sun(sc);
+    } else {
+        stage_dense_block(sc, 1.0f);
+    }
+}
+
+static int measure_overhead(const bench_options *opt, results *res, const overhead_case *oc)
+{
+    static scene sc;
+    scene_options so = {oc->medium, 25, oc->density, 0.8f, 0.3f, 1, NULL, 0};
+    if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
+    stage_case(&sc, oc->medium);
+    renderer r;
+    image img;
+    if (renderer_create(&r, &sc, 1) != DC_OK || !image_create(&img, OVERHEAD_SIZE, OVERHEAD_SIZE)) {
+        scene_destroy(&sc);
+        return 1;
+    }
+    static const struct {
+        dc_estimator est;
+        uint32_t L;
+        const char *name;
+    } runs[] = {{DC_ESTIMATOR_DECOUPLED, 1, "decoupled"},
+                {DC_ESTIMATOR_DECOUPLED, 4, "decoupled"},
+                {DC_ESTIMATOR_BRUTE_FORCE, 1, "brute_force"}};
+    int bad = 0;
+    for (size_t i = 0; i < sizeof runs / sizeof runs[0] && !bad; ++i) {
+        render_settings rs;
+        render_settings_init(&rs);
+        rs.estimator = runs[i].est;
+        rs.light_samples = runs[i].L;
+        rs.step_rate = oc->rate;
+        rs.pixel_center = 1;
+        /* Warm, then measure the fastest of a few passes. */
+        double best_total = INFINITY, best_share = 0.0, best_eval = 0.0, best_other = 0.0;
+        uint64_t points = 0;
+        for (int rep = 0; rep < (opt->quick ? 2 : 4) && !bad; ++rep) {
+            image_clear(&img);
+            timed_shader_reset(&sc.timed);
+            if (render_pass(&r, &rs, OVERHEAD_SEED, 0, 1, &img) != DC_OK) bad = 1;
+            const double eval = timed_shader_eval_seconds(&sc.timed), total = r.cpu_seconds;
+            if (rep > 0 && total < best_total) {
+                best_total = total;
+                best_eval = eval;
+                best_other = timed_shader_other_seconds(&sc.timed);
+                best_share = 1.0 - eval / total;
+                points = sc.timed.eval_points;
+            }
+        }
+        if (bad) break;
+        row_key k = row_key_empty("overhead", oc->name, runs[i].name);
+        k.L = runs[i].L;
+        k.step_rate = oc->rate;
+        k.rpp = 1;
+        const double outside_shader = 1.0 - (best_eval + best_other) / best_total;
+        results_row(res, &k, "overhead_fraction", best_share);
+        results_row(res, &k, "overhead_fraction_all_callbacks", outside_shader);
+        results_row(res, &k, "eval_ns_per_point", 1e9 * best_eval / (double)points);
+        results_row(res, &k, "samples_majorant_ns_per_point", 1e9 * best_other / (double)points);
+        results_row(res, &k, "other_ns_per_point", 1e9 * (best_total - best_eval - best_other) / (double)points);
+        printf("%-12s %-12s L=%u %7.1f ms %6.1f%% %6.1f%%  %7.1f %7.1f %7.1f\n", oc->name, runs[i].name,
+               runs[i].L, 1e3 * best_total, 100 * best_share, 100 * outside_shader,
+               1e9 * best_eval / (double)points, 1e9 * best_other / (double)points,
+               1e9 * (best_total - best_eval - best_other) / (double)points);
+        if (oc->medium == MEDIUM_CLOUD && i == 0) results_summary(res, "overhead_vdb", best_share);
+    }
+    image_destroy(&img);
+    renderer_destroy(&r);
+    scene_destroy(&sc);
+    return bad;
+}
+
+/* Allocations per camera ray once warm, for every kind of per-ray call. */
+static int measure_allocations(const bench_options *opt, results *res, double *worst)
+{
+    counting_allocator counts;
+    dc_allocator alloc;
+    counting_allocator_init(&counts, &alloc);
+    static scene sc;
+    scene_options so = {MEDIUM_CLOUD, 25, 0.05f, 0.9f, 0.3f, 0, &alloc, 1};
+    if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
+    stage_cloud_front(&sc, 1.0f);
+    stage_eight_spheres(&sc);
+    renderer r;
+    image img;
+    if (renderer_create(&r, &sc, 1) != DC_OK || !image_create(&img, 32, 32)) {
+        scene_destroy(&sc);
+        return 1;
+    }
+    static const struct {
+        dc_estimator est;
+        int bounces;
+        const char *name;
+    } runs[] = {{DC_ESTIMATOR_DECOUPLED, 0, "decoupled"},
+                {DC_ESTIMATOR_BRUTE_FORCE, 0, "brute_force"},
+                {DC_ESTIMATOR_REFERENCE, 0, "tracking"},
+                {DC_ESTIMATOR_DECOUPLED, 4, "decoupled_paths"},
+                {DC_ESTIMATOR_BRUTE_FORCE, 4, "brute_force_paths"}};
+    int bad = 0;
+    *worst = 0.0;
+    (void)opt;
+    for (size_t i = 0; i < sizeof runs / sizeof runs[0] && !bad; ++i) {
+        render_settings rs;
+        render_settings_init(&rs);
+        rs.estimator = runs[i].est;
+        rs.light_samples = 4;
+        rs.max_bounces = runs[i].bounces;
+        rs.indirect_rate = 0.5f;
+        image_clear(&img);
+        bad |= render_pass(&r, &rs, 1, 0, 2, &img) != DC_OK; /* warm up */
+        const uint64_t before = counting_allocator_allocs(&counts);
+        bad |= render_pass(&r, &rs, 2, 0, 4, &img) != DC_OK;
+        const double per_ray = (double)(counting_allocator_allocs(&counts) - before) / (double)r.stats.rays;
+        if (per_ray > *worst) *worst = per_ray;
+        row_key k = row_key_empty("overhead", "allocations", runs[i].name);
+        results_row(res, &k, "allocs_per_ray", per_ray);
+        printf("allocations per ray once warm, %-18s %g (%llu rays)\n", runs[i].name, per_ray,
+               (unsigned long long)r.stats.rays);
+    }
+    image_destroy(&img);
+    renderer_destroy(&r);
+    scene_destroy(&sc);
+    return bad;
+}
+
+int section_overhead(const bench_options *opt, results *res)
+{
+    printf("\n== Integrator overhead: CPU time outside shader eval (%dx%d, 1 ray per pixel centre) ==\n",
+           OVERHEAD_SIZE, OVERHEAD_SIZE);
+    printf("%-12s %-16s %10s %7s %7s  %7s %7s %7s\n", "shader", "estimator", "CPU", "!eval", "!shader",
+           "eval", "samples", "rest");
+    printf("%-12s %-16s %10s %7s %7s  %7s %7s %7s\n", "", "", "", "", "", "ns/pt", "ns/pt", "ns/pt");
+    int bad = 0;
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) bad |= measure_overhead(opt, res, &cases[i]);
+    double worst = 0.0;
+    bad |= measure_allocations(opt, res, &worst);
+    results_summary(res, "allocs_per_ray", worst);
+    return bad;
+}

@@ -1,0 +1,26 @@
+/*
+ * sections.h - the five parts of the benchmark. Each prints its table to
+ * stdout, writes its rows to results.csv and adds its figures to the
+ * summary line. @return 0 on success, non-zero when it could not run.
+ */
+#ifndef BENCH_SECTIONS_H
+#define BENCH_SECTIONS_H
+
+#include "results.h"
+#include "scene.h"
+
+/* Options shared by every section. */
+typedef struct bench_options {
+    bench_paths paths;
+    int quick;          /* smaller sweeps, for a fast check of the harness */
+    int threads;        /* threads used to build references */
+    const char *regimes; /* equal-error regimes to run, e.g. "abcd" */
+} bench_options;
+
+int section_scaling(const bench_options *opt, results *res);
+int section_equal_error(const bench_options *opt, results *res);
+int section_overhead(const bench_options *opt, results *res);
+int section_batching(const bench_options *opt, results *res);
+int section_threads(const bench_options *opt, results *res);
+
+#endif

@@ -1,0 +1,43 @@
+/*
+ * timed_shader.h - a shader that forwards every callback to another shader
+ * and times its eval() calls (and, apart, samples() and majorant()), so the benchmark can split the wall time of a
+ * render into shader evaluation and everything else (the integrator).
+ */
+#ifndef BENCH_TIMED_SHADER_H
+#define BENCH_TIMED_SHADER_H
+
+#include <stdint.h>
+
+#include "decoupled_shader.h"
+
+/* A wrapping plugin table with one shader, "timed_<inner name>", taking the
+ * inner shader's parameters. Counters are updated atomically. */
+typedef struct timed_shader {
+    dc_shader_desc desc;
+    const dc_shader_desc *shaders[1];
+    dc_plugin_desc plugin;
+    const dc_shader_desc *inner;
+    char name[96];
+    uint64_t eval_ns;     /* time inside inner eval() calls */
+    uint64_t eval_calls;
+    uint64_t eval_points;
+    uint64_t other_ns;    /* time inside samples() and majorant() */
+    uint64_t other_calls;
+    double clock_pair_ns; /* cost of two clock reads, measured at init */
+} timed_shader;
+
+/*! timed_shader_init() : wrap inner into *ts (which must stay in place while
+ *  any context uses it); register ts->plugin with dc_context_register_plugin. */
+void timed_shader_init(timed_shader *ts, const dc_shader_desc *inner);
+
+/*! timed_shader_reset() : zero the counters. */
+void timed_shader_reset(timed_shader *ts);
+
+/*! timed_shader_eval_seconds() : time inside eval() since the last reset,
+ *  minus the measured cost of the two clock reads around each call. */
+double timed_shader_eval_seconds(const timed_shader *ts);
+
+/*! timed_shader_other_seconds() : the same for samples() and majorant(). */
+double timed_shader_other_seconds(const timed_shader *ts);
+
+#endif
