@@ -41,7 +41,7 @@ $(VDB_TEST_DATA): $(VDB_TEST_OBJ)/test_vdb_data.o $(VDB_TEST_OBJ)/test_vdb_util.
 
 .PHONY: check-vdb-synthetic check-vdb-data check-vdb-bake check-vdb-tools
 check-vdb-synthetic: $(VDB_TEST_SYNTH) $(VDB_SO)
-	@rm -rf $(VDB_SCRATCH)/synthetic
+	@rm -rf $(VDB_SCRATCH)/synthetic && mkdir -p $(VDB_SCRATCH)/synthetic
 	@tests/run-suite.sh $(RESULTS) vdb_synthetic $(VDB_TEST_SYNTH) $(VDB_SO) $(VDB_SCRATCH)/synthetic
 
 # Without the data folder the suite's tests all skip, which run-suite.sh
