@@ -134,7 +134,11 @@ deps:
 .PHONY: check test
 # Every suite runs even when an earlier one fails (-k); the summary decides.
 RESULTS := $(BUILD)/test-results
-check: all
+# The build runs on every core unless make already has a job server (-j).
+NPROC := $(shell nproc 2>/dev/null || echo 2)
+PARALLEL := $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(NPROC))
+check:
+	@$(MAKE) --no-print-directory $(PARALLEL) all
 	@rm -rf $(RESULTS); mkdir -p $(RESULTS)
 	@$(MAKE) --no-print-directory -k $(CHECK_TARGETS); rc=$$?; \
 	tests/summarize.sh $(RESULTS) && exit $$rc
