@@ -69,6 +69,11 @@ DC_API const char *dc_version_string(void);
  *  Cannot fail. [thread-safe] */
 DC_API const char *dc_status_string(dc_status status);
 
+/*! dc_param_type_string() : the OSL-style name of a parameter type ("float",
+ *  "int", "color", "vector", "point", "string"), static storage; "unknown"
+ *  for values this version does not know. Cannot fail. [thread-safe] */
+DC_API const char *dc_param_type_string(dc_param_type type);
+
 /*==== Handles =============================================================*/
 
 typedef struct dc_context dc_context;   /* plugins, volumes, settings */

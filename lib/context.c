@@ -287,7 +287,7 @@ static size_t param_elem_size(dc_param_type type)
     return 0;
 }
 
-const char *dc_param_type_name(dc_param_type type)
+const char *dc_param_type_string(dc_param_type type)
 {
     switch (type) {
     case DC_PARAM_FLOAT: return "float";
@@ -444,7 +444,7 @@ dc_status dc_volume_set_param(dc_volume *vol, const char *name, dc_param_type ty
     if (!types_compatible(p->type, type))
         return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
                                "shader '%s' (%s): parameter '%s' is of type %s, not %s", sh->name,
-                               vol->name, name, dc_param_type_name(p->type), dc_param_type_name(type));
+                               vol->name, name, dc_param_type_string(p->type), dc_param_type_string(type));
     if (count != n)
         return dc_context_fail(ctx, DC_ERROR_INVALID_ARGUMENT,
                                "shader '%s' (%s): parameter '%s' takes %u value%s, not %u", sh->name,

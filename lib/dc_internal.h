@@ -106,9 +106,6 @@ char *dc_strdup(const dc_context *ctx, const char *s);
 /* Grow *array (element size elem) so that it holds at least need elements. */
 dc_status dc_grow(const dc_context *ctx, void **array, uint32_t *cap, uint32_t need, size_t elem);
 
-/* "float", "color", ... */
-const char *dc_param_type_name(dc_param_type type);
-
 /* Record a build-time error on the context and pass it to the callback. */
 dc_status dc_context_fail(dc_context *ctx, dc_status status, const char *fmt, ...) DC_PRINTF(3, 4);
 

@@ -16,9 +16,6 @@ void dcinfo_format_float(char *buf, size_t size, float v);
 /* The same for a double (at most 17 significant digits). */
 void dcinfo_format_double(char *buf, size_t size, double v);
 
-/* The parameter type as a shader author writes it: "float", "color", ... */
-const char *dcinfo_type_name(dc_param_type type);
-
 /* Print every shader of the plugin, human-readable. @return 0 on success. */
 int dcinfo_print_text(FILE *out, const dc_plugin *plugin);
 

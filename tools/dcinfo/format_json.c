@@ -56,7 +56,7 @@ static json_t *json_bound(const dc_param_desc *p, unsigned flag, double v)
 static json_t *json_param(const dc_param_desc *p)
 {
     return json_pack("{s:s, s:s, s:I, s:o, s:o, s:o, s:o, s:o, s:o, s:o}", "name", p->name, "type",
-                     dcinfo_type_name(p->type), "array_length", (json_int_t)p->array_length,
+                     dc_param_type_string(p->type), "array_length", (json_int_t)p->array_length,
                      "default", json_default(p), "min", json_bound(p, DC_PARAM_HAS_MIN, p->min),
                      "max", json_bound(p, DC_PARAM_HAS_MAX, p->max), "help",
                      json_string_or_null(p->help), "label", json_string_or_null(p->label),

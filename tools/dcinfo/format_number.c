@@ -24,16 +24,3 @@ static void format_shortest(char *buf, size_t size, double v, int max_digits, in
 void dcinfo_format_float(char *buf, size_t size, float v) { format_shortest(buf, size, v, 9, 1); }
 
 void dcinfo_format_double(char *buf, size_t size, double v) { format_shortest(buf, size, v, 17, 0); }
-
-const char *dcinfo_type_name(dc_param_type type)
-{
-    switch (type) {
-    case DC_PARAM_FLOAT: return "float";
-    case DC_PARAM_INT: return "int";
-    case DC_PARAM_COLOR: return "color";
-    case DC_PARAM_VECTOR: return "vector";
-    case DC_PARAM_POINT: return "point";
-    case DC_PARAM_STRING: return "string";
-    }
-    return "unknown";
-}

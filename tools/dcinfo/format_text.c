@@ -56,7 +56,7 @@ static void print_param(FILE *out, const dc_param_desc *p)
 {
     fputs("    ", out);
     print_quoted(out, p->name);
-    fprintf(out, " %s", dcinfo_type_name(p->type));
+    fprintf(out, " %s", dc_param_type_string(p->type));
     if (p->array_length) fprintf(out, "[%lu]", (unsigned long)p->array_length);
     fputs("\n        default: ", out);
     print_default(out, p);

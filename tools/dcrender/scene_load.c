@@ -393,19 +393,6 @@ static size_t param_element_size(dc_param_type type)
     }
 }
 
-static const char *param_type_name(dc_param_type type)
-{
-    switch (type) {
-    case DC_PARAM_FLOAT: return "float";
-    case DC_PARAM_INT: return "int";
-    case DC_PARAM_COLOR: return "color";
-    case DC_PARAM_VECTOR: return "vector";
-    case DC_PARAM_POINT: return "point";
-    case DC_PARAM_STRING: return "string";
-    }
-    return "unknown";
-}
-
 /* Set one parameter from its JSON value; arrays take a JSON array of
  * array_length elements. */
 static int load_param(loader *ld, dc_volume *vol, const dc_shader_desc *shader, const char *key,
@@ -438,7 +425,7 @@ static int load_param(loader *ld, dc_volume *vol, const dc_shader_desc *shader, 
     } else if (!json_is_array(v) || json_array_size(v) != n) {
         rc = jr_fail(r, what, "parameter '%s' is an array of %u %s: expected a JSON array of %u "
                               "elements, got %s",
-                     p->name, n, param_type_name(p->type), n, jr_type_name(v));
+                     p->name, n, dc_param_type_string(p->type), n, jr_type_name(v));
     } else {
         for (uint32_t i = 0; i < n && rc == 0; ++i) {
             char element[320];
