@@ -5,8 +5,11 @@
 #                                  stdout, $(OUT)/bench/results.csv and PNG plots
 #   make bench BENCH_ARGS=--quick  a fast pass over the same code (smaller sweeps)
 #   make bench BENCH_LIB_DIR=DIR   measure a patched copy of lib/ kept in DIR
+#   make check-bench               the harness's own parts against closed forms
+#                                  (light sampling, film strata, delta tracking, step
+#                                  counts, RMSE correction); part of `make check`
 #
-# Not part of `make check`. The harness links its own copy of the library,
+# The benchmark itself is not part of `make check`. The harness links its own copy of the library,
 # compiled from $(BENCH_LIB_DIR) with $(BENCH_OPT) into $(BUILD)/bench/; the
 # library proper keeps the top-level flags. References for the equal-error
 # section are cached under $(OUT)/bench/ (the first run builds them).
@@ -21,8 +24,14 @@ BENCH_PYTHON   := /usr/bin/python3
 BENCH_LIB_SRCS := $(wildcard $(BENCH_LIB_DIR)/*.c) plugins/homogeneous/homogeneous_shader.c
 BENCH_LIB_OBJS := $(patsubst %.c,$(BENCH_DIR)/obj/lib/%.o,$(BENCH_LIB_SRCS))
 BENCH_LIB_A    := $(BENCH_DIR)/libdecoupled-bench.a
-BENCH_SRCS     := $(wildcard bench/*.c)
+BENCH_SRCS     := $(filter-out bench/test_%.c,$(wildcard bench/*.c))
 BENCH_OBJS     := $(patsubst bench/%.c,$(BENCH_DIR)/obj/%.o,$(BENCH_SRCS))
+# The harness test: the same sources (less main) at the usual flags, against
+# the library proper.
+BENCH_TEST     := $(BUILD)/tests/test_bench_harness
+BENCH_TEST_DIR := $(BUILD)/obj/bench
+BENCH_TEST_OBJS := $(patsubst bench/%.c,$(BENCH_TEST_DIR)/%.o,$(filter-out bench/dcbench.c,$(BENCH_SRCS)) \
+                   bench/test_harness.c)
 
 BENCH_LIB_CFLAGS := $(CSTD) $(WARN) $(BENCH_OPT) -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 \
                     -Iinclude -I$(BENCH_LIB_DIR) -Iplugins/homogeneous
@@ -30,6 +39,7 @@ BENCH_CFLAGS     := $(CSTD) $(WARN) $(BENCH_OPT) -D_XOPEN_SOURCE=700 -Iinclude -
 
 DEPS_PACKAGES += python3-matplotlib
 CLEAN_DIRS    += $(BENCH_DIR)
+CHECK_TARGETS += check-bench
 
 $(BENCH_DIR)/obj/lib/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -58,4 +68,16 @@ bench: $(BENCH_BIN) $(PLUGINS) $(TOOLS)
 	  test $${PIPESTATUS[0]} -eq 0
 	@MPLBACKEND=Agg $(BENCH_PYTHON) bench/plot.py $(OUT)/bench
 
--include $(BENCH_OBJS:.o=.d) $(BENCH_LIB_OBJS:.o=.d)
+$(BENCH_TEST_DIR)/%.o: bench/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(TOOL_CFLAGS) -pthread $(DEPFLAGS) -c $< -o $@
+
+$(BENCH_TEST): $(BENCH_TEST_OBJS) $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) -pthread -o $@ $(BENCH_TEST_OBJS) $(LIB_A) $(LIB_LIBS) -lcmocka
+
+.PHONY: check-bench
+check-bench: $(BENCH_TEST)
+	@tests/run-suite.sh $(RESULTS) bench-harness $<
+
+-include $(BENCH_OBJS:.o=.d) $(BENCH_LIB_OBJS:.o=.d) $(BENCH_TEST_OBJS:.o=.d)

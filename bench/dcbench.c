@@ -40,6 +40,7 @@ static int wants(const char *list, const char *name)
 
 int main(int argc, char **argv)
 {
+    setvbuf(stdout, NULL, _IOLBF, 0); /* the table shows as it grows, even through tee */
     bench_options opt;
     memset(&opt, 0, sizeof opt);
     opt.threads = 2;

@@ -57,7 +57,7 @@ def plot_scaling(rows, out_dir):
         for label, by_n in sorted(series.items()):
             ns = sorted(by_n)
             pts = [by_n[n]["camera_points_per_ray"] + by_n[n]["shadow_points_per_ray"] for n in ns]
-            ms = [1e3 * by_n[n]["wall_s"] for n in ns]
+            ms = [1e3 * by_n[n]["cpu_s"] for n in ns]
             colour = COLOURS["brute_force" if label == "brute_force" else "decoupled"]
             style = "-" if label != "decoupled L=4" else "--"
             axes[i][0].loglog(ns, pts, style, marker="o", color=colour,

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "clock.h"
+#include "film_samples.h"
 #include "lights.h"
 #include "render.h"
 
@@ -27,29 +28,6 @@ uint64_t bench_hash(uint64_t x)
     x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
     return x ^ (x >> 31);
 }
-
-/* The first two dimensions of the Sobol sequence (van der Corput and its
- * Pascal-matrix companion): every prefix of 2^k points is a (0, k, 2)-net,
- * so film positions stay stratified at every checkpoint of a progressive
- * render. A per-pixel XOR (digital shift) keeps that property. */
-static uint32_t sobol_dim0(uint32_t i)
-{
-    i = (i << 16) | (i >> 16);
-    i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
-    i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
-    i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
-    return ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
-}
-
-static uint32_t sobol_dim1(uint32_t i)
-{
-    uint32_t r = 0;
-    for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
-        if (i & 1u) r ^= v;
-    return r;
-}
-
-static float unit_float(uint32_t bits) { return (float)(bits >> 8) * (1.0f / 16777216.0f); }
 
 void render_settings_init(render_settings *rs)
 {
@@ -182,8 +160,10 @@ static void *run_job(void *arg)
                 const uint64_t seed = bench_hash(pixel_seed + s);
                 float ox = 0.5f, oy = 0.5f;
                 if (!j->rs->pixel_center) {
-                    ox = unit_float(sobol_dim0(s) ^ shift_x);
-                    oy = unit_float(sobol_dim1(s) ^ shift_y);
+                    float o[2];
+                    film_sample(s, shift_x, shift_y, o);
+                    ox = o[0];
+                    oy = o[1];
                 }
                 dc_ray ray;
                 camera_ray(&sc->cam, ((float)x + ox) * inv_w, ((float)y + oy) * inv_h, seed, &ray);

@@ -47,7 +47,8 @@ void renderer_destroy(renderer *r);
 
 /*! render_pass() : add samples [first, first + count) of every pixel to
  *  img (sample s of pixel p always gets the same random numbers for a given
- *  seed). With one thread the work runs on the calling thread.
+ *  seed; film positions from film_samples.h). With one thread the work
+ *  runs on the calling thread.
  *  @return DC_OK or the first failure. */
 dc_status render_pass(renderer *r, const render_settings *rs, uint64_t seed, uint32_t first, uint32_t count,
                       image *img);

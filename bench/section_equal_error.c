@@ -28,13 +28,15 @@ typedef struct medium_facts {
     double hit;        /* share of camera rays that meet the medium */
     double deep;       /* of those, share with optical depth > 10 */
     double scattering; /* share of camera steps that scatter */
+    double opaque;     /* share of scattering steps behind transmittance 1e-3,
+                          where brute force still casts its shadow rays */
 } medium_facts;
 
 static int measure_medium(const regime *g, const scene *sc, medium_facts *out)
 {
     dc_segments *seg;
     if (dc_segments_create(sc->ctx, &seg) != DC_OK) return 0;
-    double hit = 0, deep = 0, segments = 0;
+    double hit = 0, deep = 0, segments = 0, opaque = 0;
     for (int y = 0; y < g->height; ++y)
         for (int x = 0; x < g->width; ++x) {
             dc_ray ray;
@@ -47,6 +49,11 @@ static int measure_medium(const regime *g, const scene *sc, medium_facts *out)
             dc_segments_range(seg, &t0, &t1);
             dc_segments_optical_depth(seg, t1, od);
             segments += dc_segments_count(seg);
+            for (uint32_t i = 0; i < dc_segments_count(seg); ++i) {
+                dc_segment sg;
+                dc_segments_get(seg, i, &sg);
+                opaque += sg.tau0[0] > 6.9078f; /* -ln 1e-3 */
+            }
             if (dc_segments_count(seg) == 0) continue;
             hit += 1;
             deep += od[0] > 10.0f;
@@ -56,6 +63,7 @@ static int measure_medium(const regime *g, const scene *sc, medium_facts *out)
     out->hit = hit / (g->width * g->height);
     out->deep = hit > 0 ? deep / hit : 0.0;
     out->scattering = st.steps ? segments / (double)st.steps : 0.0;
+    out->opaque = segments > 0 ? opaque / segments : 0.0;
     dc_segments_destroy(seg);
     return 1;
 }
@@ -145,12 +153,13 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
     medium_facts mf;
     if (!measure_medium(g, &sc, &mf)) goto fail;
     printf("medium at step rate 1: %.0f%% of camera rays meet it, %.0f%% of those see optical depth > 10, "
-           "%.0f%% of steps scatter\n",
-           100 * mf.hit, 100 * mf.deep, 100 * mf.scattering);
+           "%.0f%% of steps scatter, %.0f%% of those lie behind transmittance 1e-3\n",
+           100 * mf.hit, 100 * mf.deep, 100 * mf.scattering, 100 * mf.opaque);
     row_key mk = row_key_empty("equal_error", g->name, NULL);
     results_row(res, &mk, "rays_meeting_medium", mf.hit);
     results_row(res, &mk, "rays_optical_depth_over_10", mf.deep);
     results_row(res, &mk, "steps_scattering", mf.scattering);
+    results_row(res, &mk, "scattering_steps_behind_T_1e-3", mf.opaque);
 
     ground_truth gt;
     if (!ground_truth_get(opt, g, &sc, &gt)) goto fail;

@@ -29,7 +29,8 @@ static const int scaling_N[] = {25, 50, 100, 200, 400};
 /* What one estimator run costs per camera ray. */
 typedef struct run_cost {
     double camera_points, shadow_points, shadow_rays;
-    double wall; /* seconds for the whole image, best of the repeats */
+    double cpu;  /* thread CPU seconds for the whole image, best of the repeats */
+    double wall; /* wall seconds of the same pass */
 } run_cost;
 
 /* Counts of the camera march alone: steps and scattering segments. */
@@ -81,21 +82,25 @@ static int measure(renderer *r, const render_settings *rs, run_cost *out)
 {
     image img;
     if (!image_create(&img, SCALING_SIZE, SCALING_SIZE)) return 0;
-    double best = INFINITY, spent = 0.0;
+    double best = INFINITY, wall = INFINITY, spent = 0.0;
     for (int rep = 0; rep < 7 && (rep < 1 || spent < 1.0); ++rep) {
         image_clear(&img);
         if (render_pass(r, rs, SCALING_SEED, 0, 1, &img) != DC_OK) {
             image_destroy(&img);
             return 0;
         }
-        spent += r->wall_seconds;
-        if (r->wall_seconds < best) best = r->wall_seconds;
+        spent += r->cpu_seconds;
+        if (r->cpu_seconds < best) {
+            best = r->cpu_seconds;
+            wall = r->wall_seconds;
+        }
     }
     const double rays = (double)r->stats.rays;
     out->camera_points = (double)r->stats.shader_points / rays;
     out->shadow_points = (double)r->stats.shadow_points / rays;
     out->shadow_rays = (double)r->stats.shadow_rays / rays;
-    out->wall = best;
+    out->cpu = best;
+    out->wall = wall;
     image_destroy(&img);
     return 1;
 }
@@ -147,8 +152,11 @@ static int run_medium(const bench_options *opt, results *res, medium_kind medium
     double Ns[SCALING_COUNT], points[EST_COUNT][SCALING_COUNT], walls[EST_COUNT][SCALING_COUNT];
     printf("\n== Scaling in N: %s (%dx%d, 1 ray per pixel centre, one point light) ==\n", name, SCALING_SIZE,
            SCALING_SIZE);
+    printf("%.0f%% of camera rays meet the medium; N is the steps on each of them (the per-ray columns average "
+           "over all rays). Times: CPU of one thread.\n",
+           100 * base.hit);
     printf("%5s %7s %-12s %2s %10s %10s %9s %8s %8s %8s %8s\n", "N", "rate", "estimator", "L", "camera/ray",
-           "shadow/ray", "wall ms", "pts x", "wall x", "bound", "x/bound");
+           "shadow/ray", "CPU ms", "pts x", "time x", "bound", "x/bound");
     for (int i = 0; i < count; ++i) {
         const double N = scaling_N[i];
         const float rate = (float)(N / steps1);
@@ -172,7 +180,7 @@ static int run_medium(const bench_options *opt, results *res, medium_kind medium
         for (int e = 0; e < EST_COUNT; ++e) {
             const double total = cost[e].camera_points + cost[e].shadow_points;
             points[e][i] = total;
-            walls[e][i] = cost[e].wall;
+            walls[e][i] = cost[e].cpu;
             row_key k = row_key_empty("scaling", name, est_names[e]);
             k.N = N;
             k.L = est_L[e];
@@ -182,11 +190,12 @@ static int run_medium(const bench_options *opt, results *res, medium_kind medium
             results_row(res, &k, "camera_points_per_ray", cost[e].camera_points);
             results_row(res, &k, "shadow_points_per_ray", cost[e].shadow_points);
             results_row(res, &k, "shadow_rays_per_ray", cost[e].shadow_rays);
+            results_row(res, &k, "cpu_s", cost[e].cpu);
             results_row(res, &k, "wall_s", cost[e].wall);
             double px = NAN, wx = NAN, bound = NAN;
             if (e != EST_BRUTE) {
                 px = brute_total / total;
-                wx = cost[EST_BRUTE].wall / cost[e].wall;
+                wx = cost[EST_BRUTE].cpu / cost[e].cpu;
                 bound = (mc.steps + mc.scattering * Sb) / (mc.steps + est_L[e] * mc.hit * Sb);
                 results_row(res, &k, "points_ratio", px);
                 results_row(res, &k, "wall_ratio", wx);
@@ -202,7 +211,7 @@ static int run_medium(const bench_options *opt, results *res, medium_kind medium
                 }
             }
             printf("%5.0f %7.3f %-12s %2u %10.1f %10.1f %9.2f", N, (double)rate, est_names[e], est_L[e],
-                   cost[e].camera_points, cost[e].shadow_points, 1e3 * cost[e].wall);
+                   cost[e].camera_points, cost[e].shadow_points, 1e3 * cost[e].cpu);
             if (e == EST_BRUTE) printf("   (%.1f scattering steps/ray, %.1f points/shadow ray)\n", mc.scattering, Sb);
             else printf(" %8.2f %8.2f %8.2f %8.3f\n", px, wx, bound, px / bound);
         }
@@ -212,8 +221,8 @@ static int run_medium(const bench_options *opt, results *res, medium_kind medium
         row_key k = row_key_empty("scaling", name, est_names[e]);
         k.L = est_L[e];
         results_row(res, &k, "slope_points", sp);
-        results_row(res, &k, "slope_wall", sw);
-        printf("log-log slope in N, %s L=%u: points %.3f, wall time %.3f\n", est_names[e], est_L[e], sp, sw);
+        results_row(res, &k, "slope_time", sw);
+        printf("log-log slope in N, %s L=%u: points %.3f, time %.3f\n", est_names[e], est_L[e], sp, sw);
         if (medium == MEDIUM_DENSE && e == EST_DEC1) results_summary(res, "slope_decoupled", sw);
         if (medium == MEDIUM_DENSE && e == EST_BRUTE) results_summary(res, "slope_brute", sw);
     }
