@@ -36,10 +36,12 @@ CXX := g++
 endif
 
 OPT      ?= -O2 -g
+# The library's per-ray loops are written to vectorise; -O3 lets them.
+LIB_OPT  ?= -O3 -g
 WARN     := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wstrict-prototypes -Wpointer-arith -Wundef
 CSTD     := -std=c99
 DEPFLAGS  = -MMD -MP
-LIB_CFLAGS := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 -Iinclude -Ilib -Iplugins/homogeneous
+LIB_CFLAGS := $(CSTD) $(WARN) $(LIB_OPT) -fPIC -fvisibility=hidden -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 -Iinclude -Ilib -Iplugins/homogeneous
 # Plugins and tools: same warnings, C99 or C++17 where a dependency is C++.
 PLUGIN_CFLAGS   := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -D_XOPEN_SOURCE=700 -Iinclude
 PLUGIN_CXXFLAGS := -std=c++17 -Wall -Wextra -Werror $(OPT) -fPIC -fvisibility=hidden -Iinclude

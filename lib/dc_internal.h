@@ -156,6 +156,7 @@ struct dc_segments {
     dc_segment *seg;
     double *cdf; /* cdf[i]: scatter mass of segments 0..i (channel average) */
     uint32_t count, cap;
+    int emissive; /* some segment has emission */
     float tmin, tmax;
     dc_stats stats;
     char message[DC_MESSAGE_SIZE];
@@ -231,6 +232,9 @@ float dc_one_minus_exp_over(float x);
 
 /* splitmix64 finaliser: the counter-based hash behind dc_random_uniform. */
 uint64_t dc_hash64(uint64_t x);
+
+/* The 24 high bits of a hash as a float in [0, 1), exactly representable. */
+static inline float dc_uniform_from_hash(uint64_t h) { return (float)(h >> 40) * (1.0f / 16777216.0f); }
 
 /*==== Built-in shaders =====================================================*/
 

@@ -141,6 +141,7 @@ dc_status dc_estimate(const dc_context *ctx, const dc_ray *ray, const dc_estimat
 {
     if (!seg) return DC_ERROR_INVALID_ARGUMENT;
     seg->count = 0;
+    seg->emissive = 0;
     if (!ctx || !ray || !opt || !out)
         return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_estimate: %s is NULL",
                                 !ctx ? "ctx" : !ray ? "ray" : !opt ? "opt" : "out");

@@ -188,33 +188,35 @@ static void sort_floats(float *v, uint32_t n)
 
 /*==== Evaluation ===========================================================*/
 
-/* Clamp NaN, Inf and negative coefficients to zero, g into [-0.999, 0.999];
- * returns how many values were fixed. */
+/* Clamp NaN, Inf and negative coefficients to zero, g into [-0.999, 0.999]
+ * (NaN g to 0); returns how many values were NaN, infinite or negative.
+ * A float in [+0, +Inf) has a bit pattern below 0x7f800000 (sign clear,
+ * exponent not all ones); -0 is 0x80000000. The scan is one integer compare
+ * per value, and only a batch that has a bad value is rewritten. */
+static uint32_t sanitize_array(float *x, uint32_t n)
+{
+    uint32_t bad = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        uint32_t bits;
+        memcpy(&bits, &x[i], sizeof bits);
+        bad += (uint32_t)(bits >= 0x7f800000u && bits != 0x80000000u);
+    }
+    if (bad == 0) return 0;
+    for (uint32_t i = 0; i < n; ++i)
+        if (!(x[i] >= 0.0f && x[i] < INFINITY)) x[i] = 0.0f;
+    return bad;
+}
+
 static uint32_t sanitize(float *ss[3], float *sa[3], float *le[3], float *g, uint32_t n)
 {
     uint32_t bad = 0;
-    for (int c = 0; c < 3; ++c) {
-        float *arrays[3] = {ss[c], sa[c], le[c]};
-        for (int a = 0; a < 3; ++a) {
-            float *x = arrays[a];
-            for (uint32_t i = 0; i < n; ++i) {
-                /* !(x < INF) catches NaN and +Inf; x < 0 catches -Inf too. */
-                if (!(x[i] >= 0.0f && x[i] < INFINITY)) {
-                    x[i] = 0.0f;
-                    ++bad;
-                }
-            }
-        }
-    }
+    for (int c = 0; c < 3; ++c)
+        bad += sanitize_array(ss[c], n) + sanitize_array(sa[c], n) + sanitize_array(le[c], n);
     for (uint32_t i = 0; i < n; ++i) {
-        if (!(g[i] >= -0.999f && g[i] <= 0.999f)) {
-            if (g[i] != g[i]) {
-                g[i] = 0.0f;
-                ++bad;
-            } else {
-                g[i] = g[i] < 0.0f ? -0.999f : 0.999f;
-            }
-        }
+        const float v = g[i];
+        const int nan = v != v;
+        bad += (uint32_t)nan;
+        g[i] = nan ? 0.0f : v < -0.999f ? -0.999f : v > 0.999f ? 0.999f : v;
     }
     return bad;
 }
@@ -352,6 +354,9 @@ dc_status dc_walk_ray(dc_walk *w)
     dc_batch *b = s->batch;
     const uint32_t cap = w->batch;
     const float ray_jitter = dc_random_uniform(ray->seed, DC_STREAM_RAY_JITTER, 0);
+    /* dc_random_uniform(seed, stream, i) is hash(key + i) with this key:
+     * hoisted out of the step loop. */
+    const uint64_t step_key = dc_hash64(ray->seed ^ ((uint64_t)DC_STREAM_STEP_JITTER << 32));
     uint64_t *points = w->shadow ? &w->seg->stats.shadow_points : &w->seg->stats.shader_points;
     uint64_t *sanitized = &w->seg->stats.sanitized;
     uint32_t step_index = 0, steps_left = opt->max_steps;
@@ -378,17 +383,18 @@ dc_status dc_walk_ray(dc_walk *w)
         uint32_t nsteps = want < 1.0 ? 1u : want > (double)steps_left ? steps_left : (uint32_t)want;
         if (nsteps == 0) nsteps = 1;
         steps_left = steps_left > nsteps ? steps_left - nsteps : 1;
-        const double len = (double)e - (double)a;
+        const double dt = ((double)e - (double)a) / nsteps;
 
         for (uint32_t first = 0; first < nsteps; first += cap) {
             uint32_t n = nsteps - first < cap ? nsteps - first : cap;
             for (uint32_t i = 0; i < n; ++i) {
                 uint32_t j = first + i;
-                float t0 = (float)(a + len * j / nsteps);
-                float t1 = j + 1 == nsteps ? e : (float)(a + len * (j + 1) / nsteps);
+                /* Both ends from the same formula, so steps tile exactly. */
+                float t0 = (float)(a + dt * j);
+                float t1 = j + 1 == nsteps ? e : (float)(a + dt * (j + 1));
                 float xi = opt->jitter == DC_JITTER_MIDPOINT ? 0.5f
                          : opt->jitter == DC_JITTER_PER_RAY  ? ray_jitter
-                                                             : dc_random_uniform(ray->seed, DC_STREAM_STEP_JITTER, step_index + i);
+                                                             : dc_uniform_from_hash(dc_hash64(step_key + step_index + i));
                 b->t0[i] = t0;
                 b->t1[i] = t1;
                 b->t[i] = t0 + xi * (t1 - t0);

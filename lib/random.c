@@ -16,7 +16,5 @@ uint64_t dc_hash64(uint64_t x)
 
 float dc_random_uniform(uint64_t seed, uint32_t stream, uint32_t index)
 {
-    uint64_t h = dc_hash64(dc_hash64(seed ^ ((uint64_t)stream << 32)) + index);
-    /* 24 high bits -> [0, 1) exactly representable in float. */
-    return (float)(h >> 40) * (1.0f / 16777216.0f);
+    return dc_uniform_from_hash(dc_hash64(dc_hash64(seed ^ ((uint64_t)stream << 32)) + index));
 }

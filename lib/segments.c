@@ -61,7 +61,8 @@ void dc_segments_reset_stats(dc_segments *seg)
 
 typedef struct recorder {
     dc_segments *seg;
-    double tau[3];
+    double tau[3]; /* optical depth up to the end of the last step */
+    double T[3];   /* exp(-tau), kept as a running product */
     double mass;
     dc_status status;
 } recorder;
@@ -91,40 +92,60 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
         r->status = DC_ERROR_OUT_OF_MEMORY;
         return 1;
     }
+    /* Running sums in locals: the stores into the record cannot alias them. */
+    double tau[3] = {r->tau[0], r->tau[1], r->tau[2]}, T[3] = {r->T[0], r->T[1], r->T[2]};
+    double mass = r->mass;
+    uint32_t count = seg->count;
+    int emissive = 0;
     for (uint32_t i = 0; i < n; ++i) {
-        float ss[3] = {b->ss[0][i], b->ss[1][i], b->ss[2][i]};
-        float sa[3] = {b->sa[0][i], b->sa[1][i], b->sa[2][i]};
-        float le[3] = {b->le[0][i], b->le[1][i], b->le[2][i]};
+        const float ss[3] = {b->ss[0][i], b->ss[1][i], b->ss[2][i]};
+        const float sa[3] = {b->sa[0][i], b->sa[1][i], b->sa[2][i]};
+        const float le[3] = {b->le[0][i], b->le[1][i], b->le[2][i]};
         /* Empty steps are gaps, not segments. */
         if (ss[0] + ss[1] + ss[2] + sa[0] + sa[1] + sa[2] + le[0] + le[1] + le[2] == 0.0f) continue;
-        dc_segment *s = &seg->seg[seg->count];
+        dc_segment *s = &seg->seg[count];
         const float len = b->t1[i] - b->t0[i];
         s->t0 = b->t0[i];
         s->t1 = b->t1[i];
         s->g = b->g[i];
+        float od[3], e[3];
+        for (int c = 0; c < 3; ++c) od[c] = (ss[c] + sa[c]) * len;
+        /* Grey extinction (any albedo) is the common case: one exp. */
+        if (od[0] == od[1] && od[1] == od[2]) e[0] = e[1] = e[2] = expf(-od[0]);
+        else for (int c = 0; c < 3; ++c) e[c] = expf(-od[c]);
         double m = 0.0;
         for (int c = 0; c < 3; ++c) {
             s->sigma_s[c] = ss[c];
             s->sigma_a[c] = sa[c];
             s->emission[c] = le[c];
-            s->tau0[c] = (float)r->tau[c];
-            const float od = (ss[c] + sa[c]) * len;
-            /* Scatter mass: integral of sigma_s T over the segment. */
-            m += (double)ss[c] * exp(-r->tau[c]) * len * dc_one_minus_exp_over(od);
-            r->tau[c] += od;
+            s->tau0[c] = (float)tau[c];
+            /* Scatter mass, integral of sigma_s T over the step:
+             * sigma_s T(t0) len (1 - e^-od) / od. */
+            const float frac = od[c] > 1e-3f ? (1.0f - e[c]) / od[c] : 1.0f - 0.5f * od[c];
+            m += (double)(ss[c] * len * frac) * T[c];
+            tau[c] += od[c];
+            T[c] *= e[c];
         }
-        r->mass += m / 3.0;
-        seg->cdf[seg->count] = r->mass;
-        seg->count++;
+        emissive |= (le[0] + le[1] + le[2]) > 0.0f;
+        mass += m * (1.0 / 3.0);
+        seg->cdf[count++] = mass;
     }
+    for (int c = 0; c < 3; ++c) {
+        r->tau[c] = tau[c];
+        r->T[c] = T[c];
+    }
+    r->mass = mass;
+    seg->count = count;
+    seg->emissive |= emissive;
     return 0;
 }
 
 dc_status dc_march_unit(const dc_context *ctx, const dc_ray_unit *r, const dc_march_options *opt, dc_segments *seg)
 {
     seg->count = 0;
+    seg->emissive = 0;
     seg->stats.rays++;
-    recorder rec = {seg, {0, 0, 0}, 0.0, DC_OK};
+    recorder rec = {seg, {0, 0, 0}, {1, 1, 1}, 0.0, DC_OK};
     dc_walk w = {ctx, seg, r, opt, DC_BATCH, 0, 0, record_steps, &rec, 0.0f};
     dc_status st = dc_walk_ray(&w);
     if (st == DC_OK && rec.status != DC_OK)
@@ -142,6 +163,7 @@ dc_status dc_march(const dc_context *ctx, const dc_ray *ray, const dc_march_opti
 {
     if (!seg) return DC_ERROR_INVALID_ARGUMENT;
     seg->count = 0;
+    seg->emissive = 0;
     seg->tmin = seg->tmax = 0.0f;
     if (!ctx || !ray)
         return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_march: %s is NULL", ctx ? "ray" : "ctx");
@@ -216,7 +238,7 @@ void dc_segments_transmittance(const dc_segments *seg, float t, float out[3])
 void dc_segments_emission(const dc_segments *seg, float out[3])
 {
     double acc[3] = {0, 0, 0};
-    for (uint32_t i = 0; seg && i < seg->count; ++i) {
+    for (uint32_t i = 0; seg && seg->emissive && i < seg->count; ++i) {
         const dc_segment *s = &seg->seg[i];
         float len = s->t1 - s->t0;
         for (int c = 0; c < 3; ++c) {

@@ -17,24 +17,29 @@ typedef struct shadow_state {
     int dead;
 } shadow_state;
 
+/* Russian roulette is decided once per batch: the batch's shader points are
+ * evaluated already, so deciding inside it would save nothing. */
 static int shadow_steps(void *user, const dc_batch *b, uint32_t n)
 {
     shadow_state *s = (shadow_state *)user;
-    for (uint32_t i = 0; i < n; ++i) {
-        const double len = (double)b->t1[i] - b->t0[i];
-        for (int c = 0; c < 3; ++c) s->tau[c] += ((double)b->ss[c][i] + b->sa[c][i]) * len;
-        const double tmin = fmin(s->tau[0], fmin(s->tau[1], s->tau[2])) + s->shift;
-        s->step++;
-        if (tmin > s->log_thr) {
-            /* Survive with probability q = T_max / threshold; weight by 1/q. */
-            const double log_q = s->log_thr - tmin; /* < 0 */
-            const float u = dc_random_uniform(s->seed, DC_STREAM_ROULETTE, s->step);
-            if ((double)u >= exp(log_q)) {
-                s->dead = 1;
-                return 1;
-            }
-            s->shift += log_q;
+    for (int c = 0; c < 3; ++c) {
+        float od = 0.0f;
+        for (uint32_t i = 0; i < n; ++i) od += (b->ss[c][i] + b->sa[c][i]) * (b->t1[i] - b->t0[i]);
+        s->tau[c] += od;
+    }
+    s->step++;
+    double tmin = s->tau[0] < s->tau[1] ? s->tau[0] : s->tau[1];
+    if (s->tau[2] < tmin) tmin = s->tau[2];
+    tmin += s->shift;
+    if (tmin > s->log_thr) {
+        /* Survive with probability q = T_max / threshold; weight by 1/q. */
+        const double log_q = s->log_thr - tmin; /* < 0 */
+        const float u = dc_random_uniform(s->seed, DC_STREAM_ROULETTE, s->step);
+        if ((double)u >= exp(log_q)) {
+            s->dead = 1;
+            return 1;
         }
+        s->shift += log_q;
     }
     return 0;
 }
