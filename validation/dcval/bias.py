@@ -1,26 +1,29 @@
 """Bias of decoupled ray marching against ground truth.
 
-1. Clouds (the procedural noise cloud and the WDAS cloud through vdb.so):
+1. Closed forms first (no step bias possible): on a grey homogeneous medium
+   the decoupled estimator with its one segment equals the closed form to
+   float32 precision, pixel by pixel, with no noise beyond rounding; the
+   reference estimator agrees with the closed form and with the quadrature
+   of a linear density within its own noise, which validates the ground
+   truth itself.
+2. Clouds (the procedural noise cloud and the WDAS cloud through vdb.so):
    decoupled images at step rates x0.5 .. x8 against the unbiased reference
-   estimator (ratio tracking, tentative collisions at the majorant). The
-   error must shrink with the step rate (log-log slope reported), the
-   default rate must be within 1 % of the reference (mean over pixels with
-   signal of |D - R| / R, noise included, so an upper bound of the bias
-   part), and the reference's own noise must be well below the error it
-   scores.
-2. Closed forms (no step bias possible): on a grey homogeneous medium the
-   decoupled estimator with its one segment equals the closed form to
-   float32 precision, pixel by pixel, with no noise at all; the reference
-   estimator agrees with the closed form and with the quadrature of a linear
-   density within its own noise, which validates the ground truth itself.
+   estimator (ratio tracking, tentative collisions at the majorant):
+   - the error against the reference, mean over pixels with signal of D
+     relative to that of R, with its standard error;
+   - the bias below the reference's noise, from common random numbers: the
+     same seeds at rates r and 2r give X_r - X_2r almost without noise, for
+     the default per-step jitter (image mean) and for midpoint steps
+     (per-pixel RMS, whose slope shows the midpoint rule's order);
+   - asserted: the midpoint slope, the per-step change shrinking, x8 agreeing
+     with the reference (convergence to the truth), the default rate within
+     1 % (upper 3-sigma bound) and the reference's noise at most a quarter of
+     that 1 %.
 
 Noise is measured, never assumed: every configuration is rendered with two
-seeds, and (A - B)/2 estimates the error of the mean image (A + B)/2. The
-squared bias per pixel is estimated without the noise as
-(D - R)^2 - var(D) - var(R) (unbiased), and the relative RMS bias is the
-square root of its sum over signal pixels over the sum of R^2.
+seeds, and (A - B)/2 estimates the error of the mean image (A + B)/2.
 
-Run: /usr/bin/python3 -m dcval.bias --size 24 --out DIR --data DC_DATA ...
+Run: /usr/bin/python3 -m dcval.bias --size 16 --out DIR --data DC_DATA ...
 """
 
 from __future__ import annotations
@@ -194,10 +197,11 @@ def loglog_slope(x, y):
     return float(np.polyfit(lx, ly, 1)[0])
 
 
-def resolved_slope(rates, values, errors):
-    """Slope over the points resolved above 3 standard errors (nan if < 3)."""
+def resolved_slope(rates, values, errors, min_points=3):
+    """Slope over the points resolved above 3 standard errors (nan if fewer
+    than min_points)."""
     pts = [(r, v) for r, v, e in zip(rates, values, errors) if abs(v) > 3.0 * e]
-    if len(pts) < 3:
+    if len(pts) < min_points:
         return float("nan"), len(pts)
     return loglog_slope([p[0] for p in pts], [p[1] for p in pts]), len(pts)
 
@@ -249,6 +253,10 @@ def run_cloud(name, doc, args, rend: Renderer, tally: Tally, out_dir: str) -> di
                                       [c["rms_rel_se"] for c in conv["midpoint"]])
     slope_ps, n_ps = resolved_slope(rates, [c["mean_rel"] for c in conv["per_step"]],
                                     [c["mean_rel_se"] for c in conv["per_step"]])
+    slope_ref, n_ref = resolved_slope([r["step_rate"] for r in rows], [r["mean_rel"] for r in rows],
+                                      [r["mean_rel_se"] for r in rows], min_points=2)
+    print(f"         {name}: error against the reference falls as rate^{slope_ref:.2f} over the {n_ref} rates "
+          f"resolved above 3 standard errors (nan: fewer than 2 resolved at this sample count)")
     tally.check(n_mid >= 3 and slope_mid < -1.0,
                 f"{name}: midpoint steps: per-pixel RMS of X_r - X_2r falls as rate^{slope_mid:.2f} "
                 f"({n_mid} of {len(rates)} differences resolved; the midpoint rule predicts -2; must be < -1)")
@@ -277,7 +285,8 @@ def run_cloud(name, doc, args, rend: Renderer, tally: Tally, out_dir: str) -> di
                 f"noise {default['rms_noise_reference']:.1e}")
     return {"name": name, "size": args.size, "spp": args.spp, "spp_reference": args.spp_reference,
             "signal_pixels": int(signal.sum()), "vs_reference": rows, "successive": conv,
-            "slope_midpoint_rms": slope_mid, "slope_per_step_mean": slope_ps, "reference_seconds": ref_s}
+            "slope_midpoint_rms": slope_mid, "slope_per_step_mean": slope_ps, "slope_vs_reference": slope_ref,
+            "resolved_vs_reference": n_ref, "reference_seconds": ref_s}
 
 
 def run_closed_forms(args, rend: Renderer, tally: Tally, out_dir: str) -> list:
