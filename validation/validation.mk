@@ -37,7 +37,7 @@ VALIDATION_BINS := $(EXR_TO_NPY) $(DCRENDER) $(DCFIT) $(PLUGINS)
 define validation_run
 	@mkdir -p $(RESULTS) $(VALIDATION_TMP)
 	@rm -f $(RESULTS)/$(1).result
-	@$(VALIDATION_DEPS_OK); \
+	@if ! ( $(VALIDATION_DEPS_OK) ); then echo "$(1) 0 1 0" > $(RESULTS)/$(1).result; exit 1; fi; \
 	$(VALIDATION_ENV) $(VALIDATION_PY) -m $(2) --result $(RESULTS)/$(1).result $(3); rc=$$?; \
 	[ -f $(RESULTS)/$(1).result ] || echo "$(1) 0 1 0" > $(RESULTS)/$(1).result; exit $$rc
 endef
