@@ -98,10 +98,14 @@ $(LIB_SO_REAL): $(LIB_OBJS)
 $(LIB_SO_MAJOR) $(LIB_SO): $(LIB_SO_REAL)
 	ln -sf $(notdir $<) $@
 
+# The .pc is generated from the install variables: build/decoupled.pc for the
+# default PREFIX, and again at install time for whatever PREFIX is given.
+PC_SED = sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
+             -e 's|@VERSION@|$(VERSION)|' -e 's|@PLUGINDIR@|$(PLUGINDIR)|'
+
 $(LIB_PC): decoupled.pc.in include/decoupled.h
 	@mkdir -p $(dir $@)
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
-	    -e 's|@VERSION@|$(VERSION)|' -e 's|@PLUGINDIR@|$(PLUGINDIR)|' $< > $@
+	$(PC_SED) $< > $@
 
 .PHONY: all lib plugins tools
 lib: $(LIB_A) $(LIB_SO) $(LIB_SO_MAJOR) $(LIB_PC)
@@ -164,9 +168,9 @@ install-includes:
 	$(INSTALL) -d $(DESTDIR)$(INCLUDEDIR)
 	$(INSTALL_DATA) include/decoupled.h include/decoupled_shader.h $(DESTDIR)$(INCLUDEDIR)/
 
-install-pc: $(LIB_PC)
+install-pc: decoupled.pc.in
 	$(INSTALL) -d $(DESTDIR)$(PKGCONFIGDIR)
-	$(INSTALL_DATA) $(LIB_PC) $(DESTDIR)$(PKGCONFIGDIR)/
+	$(PC_SED) $< > $(DESTDIR)$(PKGCONFIGDIR)/decoupled.pc && chmod 644 $(DESTDIR)$(PKGCONFIGDIR)/decoupled.pc
 
 install-plugins: plugins
 	$(INSTALL) -d $(DESTDIR)$(PLUGINDIR)
