@@ -14,15 +14,16 @@
 # library proper keeps the top-level flags. References for the equal-error
 # section are cached under $(OUT)/bench/ (the first run builds them).
 
-BENCH_DIR      := $(BUILD)/bench
 BENCH_OPT      ?= -O3 -march=native -g
 BENCH_LIB_DIR  ?= lib
+# A patched library gets a build folder of its own: build/bench-NAME/.
+BENCH_DIR      := $(BUILD)/bench$(if $(filter lib,$(BENCH_LIB_DIR)),,-$(notdir $(BENCH_LIB_DIR)))
 BENCH_ARGS     ?=
 BENCH_BIN      := $(BENCH_DIR)/dcbench
 BENCH_PYTHON   := /usr/bin/python3
 
 BENCH_LIB_SRCS := $(wildcard $(BENCH_LIB_DIR)/*.c) plugins/homogeneous/homogeneous_shader.c
-BENCH_LIB_OBJS := $(patsubst %.c,$(BENCH_DIR)/obj/lib/%.o,$(BENCH_LIB_SRCS))
+BENCH_LIB_OBJS := $(patsubst %.c,$(BENCH_DIR)/obj/lib/%.o,$(notdir $(BENCH_LIB_SRCS)))
 BENCH_LIB_A    := $(BENCH_DIR)/libdecoupled-bench.a
 BENCH_SRCS     := $(filter-out bench/test_%.c,$(wildcard bench/*.c))
 BENCH_OBJS     := $(patsubst bench/%.c,$(BENCH_DIR)/obj/%.o,$(BENCH_SRCS))
@@ -38,10 +39,14 @@ BENCH_LIB_CFLAGS := $(CSTD) $(WARN) $(BENCH_OPT) -DDC_BUILDING_LIB -D_XOPEN_SOUR
 BENCH_CFLAGS     := $(CSTD) $(WARN) $(BENCH_OPT) -D_XOPEN_SOURCE=700 -Iinclude -pthread
 
 DEPS_PACKAGES += python3-matplotlib
-CLEAN_DIRS    += $(BENCH_DIR)
+CLEAN_DIRS    += $(BUILD)/bench $(BUILD)/bench-*
 CHECK_TARGETS += check-bench
 
-$(BENCH_DIR)/obj/lib/%.o: %.c
+$(BENCH_DIR)/obj/lib/%.o: $(BENCH_LIB_DIR)/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(BENCH_LIB_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(BENCH_DIR)/obj/lib/homogeneous_shader.o: plugins/homogeneous/homogeneous_shader.c
 	@mkdir -p $(dir $@)
 	$(CC) $(BENCH_LIB_CFLAGS) $(DEPFLAGS) -c $< -o $@
 

@@ -102,7 +102,7 @@ static void compare(ground_truth *gt)
 
 static void info_path(const bench_options *opt, const regime *g, const char *what, char *out, size_t size)
 {
-    snprintf(out, size, "%s/%s_%s.info", opt->paths.out_dir, what, g->name);
+    snprintf(out, size, "%s/%s_%s%s.info", opt->paths.out_dir, what, g->name, opt->quick ? "_quick" : "");
 }
 
 static void save_seconds(const char *path, double seconds)
@@ -135,7 +135,7 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
 
     /* The reference. */
     snprintf(path, sizeof path, "%s/ref_%s%s.bin", opt->paths.out_dir, g->name, suffix);
-    info_path(opt, g, opt->quick ? "ref_quick" : "ref", ipath, sizeof ipath);
+    info_path(opt, g, "ref", ipath, sizeof ipath);
     if (image_load(&gt->ref, path, key, g->width, g->height) && gt->ref.var_mean) {
         gt->ref_seconds = load_seconds(ipath);
     } else {
@@ -157,7 +157,7 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
 
     /* The unbiased check. */
     snprintf(path, sizeof path, "%s/check_%s%s.bin", opt->paths.out_dir, g->name, suffix);
-    info_path(opt, g, opt->quick ? "check_quick" : "check", ipath, sizeof ipath);
+    info_path(opt, g, "check", ipath, sizeof ipath);
     if (image_load(&gt->check, path, key, g->width, g->height) && gt->check.var_mean) {
         gt->check_seconds = load_seconds(ipath);
     } else {

@@ -187,8 +187,8 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         s->sc = &sc;
         s->ref = &gt.ref;
         s->jobs = opt->threads;
-        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 10.0 : 30.0;
-        s->chain_cap = opt->quick ? 1.0 : 8.0;
+        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 60.0 : 30.0;
+        s->chain_cap = opt->quick ? 1.0 : 30.0;
         s->seed = 0x5eed000000000000ull ^ ((uint64_t)g->id << 32) ^ (uint64_t)e;
         add_chains(opt, g, e, s);
         if (!sweep_run(s)) {

@@ -70,14 +70,16 @@ static int measure_overhead(const bench_options *opt, results *res, const overhe
         rs.light_samples = runs[i].L;
         rs.step_rate = oc->rate;
         rs.pixel_center = 1;
-        /* Warm, then measure the fastest of a few passes. */
+        /* Warm, then measure the fastest of a few passes (wall clock, as
+         * the shim's: see timed_shader.c). */
         double best_total = INFINITY, best_share = 0.0, best_eval = 0.0, best_other = 0.0;
         uint64_t points = 0;
-        for (int rep = 0; rep < (opt->quick ? 2 : 4) && !bad; ++rep) {
+        for (int rep = 0; rep < (opt->quick ? 2 : 6) && !bad; ++rep) {
             image_clear(&img);
             timed_shader_reset(&sc.timed);
             if (render_pass(&r, &rs, OVERHEAD_SEED, 0, 1, &img) != DC_OK) bad = 1;
-            const double eval = timed_shader_eval_seconds(&sc.timed), total = r.cpu_seconds;
+            const double eval = timed_shader_eval_seconds(&sc.timed);
+            const double total = r.wall_seconds - timed_shader_instrument_seconds(&sc.timed);
             if (rep > 0 && total < best_total) {
                 best_total = total;
                 best_eval = eval;
@@ -164,7 +166,7 @@ static int measure_allocations(const bench_options *opt, results *res, double *w
 
 int section_overhead(const bench_options *opt, results *res)
 {
-    printf("\n== Integrator overhead: CPU time outside shader eval (%dx%d, 1 ray per pixel centre) ==\n",
+    printf("\n== Integrator overhead: time outside shader eval (%dx%d, 1 ray per pixel centre, wall clock) ==\n",
            OVERHEAD_SIZE, OVERHEAD_SIZE);
     printf("%-12s %-16s %10s %7s %7s  %7s %7s %7s\n", "shader", "estimator", "CPU", "!eval", "!shader",
            "eval", "samples", "rest");

@@ -70,36 +70,60 @@ typedef struct sweep_run_state {
     int failed;
 } sweep_run_state;
 
-/* Refresh s->best from measured crossings (caller holds the lock). */
-static void update_best(sweep *s)
+/* Refresh s->best: measured crossings; with final set, a level nobody
+ * reached takes the best extrapolation (caller holds the lock). */
+static void update_best(sweep *s, int final)
 {
     for (int l = 0; l < SWEEP_LEVELS; ++l) {
-        level_time best = {INFINITY, 0, -1, 0.0, 0};
+        level_time best = {INFINITY, 0, -1, 0.0, 0}, guess = best;
         for (int i = 0; i < s->count; ++i) {
             level_time t = chain_time_to(&s->chains[i], sweep_levels[l]);
-            if (t.extrapolated) continue;
-            if (t.seconds < best.seconds) {
-                best = t;
-                best.chain = i;
+            level_time *slot = t.extrapolated ? &guess : &best;
+            if (t.seconds < slot->seconds) {
+                *slot = t;
+                slot->chain = i;
             }
         }
-        s->best[l] = best;
+        s->best[l] = final && best.chain < 0 ? guess : best;
     }
 }
 
-/* Should chain c go on? (caller holds the lock) */
+/* Cost of level l for a chain whose last checkpoint is p, if its error
+ * kept falling like noise (error^2 x time constant). */
+static double naive_estimate(const checkpoint *p, double level)
+{
+    const double r = p->rmse / level;
+    return r > 1.0 ? p->seconds * r * r : p->seconds;
+}
+
+/* Should chain c render its next checkpoint, which would take about
+ * next_seconds in all? (caller holds the lock) It goes on only while it
+ * could still be the fastest to some level it has not reached: faster
+ * than the best measured time, or, for a level nobody has reached, not
+ * far behind the best noise-law estimate of any chain. */
 static chain_end verdict(const sweep *s, const chain *c, double next_seconds)
 {
     const checkpoint *p = &c->cp[c->count - 1];
     if (c->count >= 2 && p->rmse > PLATEAU_RATIO * c->cp[c->count - 2].rmse) return END_PLATEAU;
     if (c->count >= SWEEP_MAX_CHECKPOINTS || next_seconds > s->chain_cap) return END_CAP;
-    if (s->spent >= s->budget) return END_BUDGET;
-    /* Open levels: not yet reached by this chain. It goes on only if it
-     * could still beat the best time known for one of them. */
-    int hopeful = 0;
-    for (int l = 0; l < SWEEP_LEVELS; ++l)
-        if (p->rmse > sweep_levels[l] && next_seconds < s->best[l].seconds) hopeful = 1;
-    return hopeful ? END_RUNNING : END_BEATEN;
+    if (s->spent + next_seconds - p->seconds > s->budget) return END_BUDGET;
+    for (int l = 0; l < SWEEP_LEVELS; ++l) {
+        const double level = sweep_levels[l];
+        if (p->rmse <= level) continue;
+        double bar = s->best[l].seconds;
+        if (!isfinite(bar)) {
+            for (int i = 0; i < s->count; ++i) {
+                const chain *o = &s->chains[i];
+                if (o->count > 0 && o->end != END_PLATEAU) {
+                    const double e = 1.5 * naive_estimate(&o->cp[o->count - 1], level);
+                    if (e < bar) bar = e;
+                }
+            }
+        }
+        const double mine = naive_estimate(p, level);
+        if (next_seconds < bar && mine <= bar) return END_RUNNING;
+    }
+    return END_BEATEN;
 }
 
 /* Render chain c's next checkpoint, and in stage 2 go on until the
@@ -112,6 +136,14 @@ static int advance(sweep_run_state *st, renderer *r, int index)
     const regime *g = s->g;
     const uint64_t seed = s->seed ^ bench_hash((uint64_t)index);
     for (;;) {
+        if (st->stage == 2) {
+            /* The next checkpoint doubles the work: decide first. */
+            pthread_mutex_lock(&st->lock);
+            const chain_end e = verdict(s, c, 2.0 * c->cp[c->count - 1].seconds);
+            c->end = e;
+            pthread_mutex_unlock(&st->lock);
+            if (e != END_RUNNING) return 1;
+        }
         render_settings rs = c->rs;
         uint32_t target = g->min_rpp;
         if (c->grow_L) {
@@ -132,13 +164,10 @@ static int advance(sweep_run_state *st, renderer *r, int index)
         p->rmse = image_relative_rmse(&c->img, s->ref);
         p->rpp = target;
         p->L = rs.light_samples;
-        update_best(s);
-        chain_end e = END_RUNNING;
-        if (g->fixed_rpp && !c->grow_L) e = END_FIXED;
-        else if (st->stage == 2) e = verdict(s, c, 2.0 * p->seconds);
-        c->end = e;
+        update_best(s, 0);
+        if (g->fixed_rpp && !c->grow_L) c->end = END_FIXED;
         pthread_mutex_unlock(&st->lock);
-        if (e != END_RUNNING || st->stage == 1) return 1;
+        if (c->end != END_RUNNING || st->stage == 1) return 1;
     }
 }
 
@@ -213,7 +242,7 @@ int sweep_run(sweep *s)
     st.stage = 2;
     if (!st.failed) run_stage(&st, s->jobs);
     pthread_mutex_lock(&st.lock);
-    update_best(s);
+    update_best(s, 1);
     pthread_mutex_unlock(&st.lock);
     pthread_mutex_destroy(&st.lock);
     for (int i = 0; i < s->count; ++i) image_destroy(&s->chains[i].img);

@@ -13,6 +13,9 @@ typedef struct timed_instance {
     void *inner;
 } timed_instance;
 
+/* A monotonic clock: cheap to read (the thread CPU clock costs a system
+ * call, as long as a small eval() itself). Renders timed with the shim
+ * are therefore timed by the wall clock too, best of several passes. */
 static uint64_t now_ns(void)
 {
     struct timespec t;
@@ -163,4 +166,11 @@ double timed_shader_eval_seconds(const timed_shader *ts)
 double timed_shader_other_seconds(const timed_shader *ts)
 {
     return corrected_seconds(&ts->other_ns, &ts->other_calls, ts->clock_pair_ns);
+}
+
+double timed_shader_instrument_seconds(const timed_shader *ts)
+{
+    const double calls = (double)(__atomic_load_n(&ts->eval_calls, __ATOMIC_RELAXED) +
+                                  __atomic_load_n(&ts->other_calls, __ATOMIC_RELAXED));
+    return calls * ts->clock_pair_ns * 1e-9;
 }

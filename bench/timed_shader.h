@@ -1,6 +1,7 @@
 /*
  * timed_shader.h - a shader that forwards every callback to another shader
- * and times its eval() calls (and, apart, samples() and majorant()), so the benchmark can split the wall time of a
+ * and times (monotonic clock) its eval() calls (and, apart, samples() and
+ * majorant()), so the benchmark can split the wall time of a
  * render into shader evaluation and everything else (the integrator).
  */
 #ifndef BENCH_TIMED_SHADER_H
@@ -39,5 +40,9 @@ double timed_shader_eval_seconds(const timed_shader *ts);
 
 /*! timed_shader_other_seconds() : the same for samples() and majorant(). */
 double timed_shader_other_seconds(const timed_shader *ts);
+
+/*! timed_shader_instrument_seconds() : what the clock reads themselves
+ *  added to the render (two per timed call), to take out of its total. */
+double timed_shader_instrument_seconds(const timed_shader *ts);
 
 #endif
