@@ -111,6 +111,6 @@ int main(int argc, char **argv)
     results_close(&res);
     fprintf(stderr, "dcbench: %.0f s; results in %s\n", clock_wall() - t0, csv);
     if (bad) fprintf(stderr, "dcbench: some sections failed (see above)\n");
-    printf("bench: N=100 L=1%s\n", res.summary);
+    printf("bench: N=100 L=1%s\n", results_summary_line(&res));
     return bad ? 1 : 0;
 }

@@ -107,6 +107,21 @@ def plot_equal_error(rows, out_dir):
                     label=est.replace("_", " ") + " (best so far)")
         for level in LEVELS:
             ax.axhline(level, color="grey", lw=0.6, ls=":")
+            ax.annotate("%g%%" % (100 * level), (1.0, level), xycoords=("axes fraction", "data"),
+                        fontsize=7, color="grey", ha="right", va="bottom")
+        # The time each estimator needs for each level: filled where
+        # measured, hollow where extrapolated.
+        for r in rows:
+            if r["section"] != "equal_error" or r["case"] != regime or not r["metric"].startswith("time_to_"):
+                continue
+            level = float(r["metric"][len("time_to_"):-len("pct")]) / 100.0
+            flag = [x for x in rows if x["section"] == "equal_error" and x["case"] == regime
+                    and x["estimator"] == r["estimator"]
+                    and x["metric"] == "extrapolated_%gpct" % (100 * level)]
+            extrapolated = bool(flag) and float(flag[0]["value"]) > 0
+            colour = COLOURS.get(r["estimator"], "black")
+            ax.plot([float(r["value"])], [level], marker="D", ms=5, color=colour,
+                    markerfacecolor="none" if extrapolated else colour)
         noise = [float(r["value"]) for r in rows if r["section"] == "equal_error" and r["case"] == regime
                  and r["metric"] == "reference_noise"]
         if noise:
@@ -115,7 +130,9 @@ def plot_equal_error(rows, out_dir):
         ax.set_yscale("log")
         ax.set_xlabel("CPU seconds (one thread)")
         ax.set_ylabel("RMSE / mean")
-        ax.set_title(regime.replace("_", " "), fontsize=10)
+        ax.set_title("(%s) %s" % (regime[0], regime[2:].replace("_", " ")), fontsize=10)
+        ax.plot([], [], "D", color="grey", label="time to a level, measured")
+        ax.plot([], [], "D", color="grey", markerfacecolor="none", label="time to a level, extrapolated")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
         fig.tight_layout()

@@ -28,6 +28,16 @@ typedef struct regime {
     float ref_rate;
     uint32_t ref_L;
     double ref_noise, check_noise;
+    /* The configurations the sweeps try (with every jitter mode): step
+     * rates for decoupled and for brute force, and the L of decoupled
+     * (regime a grows L along each chain instead). Rates that lose by far
+     * in a regime (too biased, or too slow for the budget) are left out. */
+    float dec_rates[6];
+    int dec_rate_count;
+    uint32_t Ls[4];
+    int L_count;
+    float brute_rates[6];
+    int brute_rate_count;
 } regime;
 
 /*! regime_find() : the regime with this id, or NULL. */

@@ -58,6 +58,20 @@ void results_summary(results *r, const char *key, double value)
     else snprintf(p, left, " %s=na", key);
 }
 
+void results_note_extrapolated(results *r, const char *name)
+{
+    const size_t used = strlen(r->extrapolated);
+    snprintf(r->extrapolated + used, sizeof r->extrapolated - used, "%s%s", used ? "," : "", name);
+}
+
+const char *results_summary_line(results *r)
+{
+    const size_t used = strlen(r->summary);
+    snprintf(r->summary + used, sizeof r->summary - used, " extrapolated=%s",
+             r->extrapolated[0] ? r->extrapolated : "none");
+    return r->summary;
+}
+
 const char *jitter_name(int jitter)
 {
     switch (jitter) {

@@ -27,6 +27,7 @@ row_key row_key_empty(const char *section, const char *case_name, const char *es
 typedef struct results {
     FILE *csv;
     char summary[2048];
+    char extrapolated[256]; /* comma-separated names of extrapolated figures */
 } results;
 
 /*! results_open() : create (truncate) the CSV at path and write its header.
@@ -40,6 +41,14 @@ void results_row(results *r, const row_key *key, const char *metric, double valu
 /*! results_summary() : append "key=value" (value printed with %.3g, or
  *  "na" when not finite) to the summary line. */
 void results_summary(results *r, const char *key, double value);
+
+/*! results_note_extrapolated() : name a summary figure that rests on an
+ *  extrapolation; results_summary_line() lists them as extrapolated=... */
+void results_note_extrapolated(results *r, const char *name);
+
+/*! results_summary_line() : the summary pairs, then extrapolated=LIST (or
+ *  none). Valid until the next call on r. */
+const char *results_summary_line(results *r);
 
 /*! jitter_name() : "step", "ray" or "midpoint". */
 const char *jitter_name(int jitter);

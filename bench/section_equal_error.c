@@ -5,8 +5,9 @@
  *
  * Times are thread CPU seconds of single-threaded renders (opt->threads
  * chains run side by side), so other load on the machine does not enter.
- * A level no configuration reached within the budget is extrapolated from
- * the best chain's last checkpoint with error ~ time^-1/2, and marked "~".
+ * A level no configuration reached within the budget is extrapolated (the
+ * best over chains of error^2 = bias^2 + c / time fitted through each
+ * chain's last two checkpoints), and marked "~".
  */
 #include <math.h>
 #include <stdio.h>
@@ -68,14 +69,11 @@ static int measure_medium(const regime *g, const scene *sc, medium_facts *out)
     return 1;
 }
 
-/* The configurations each estimator tries. */
+/* The configurations each estimator tries (the regime's grid; --quick
+ * keeps its middle). */
 static void add_chains(const bench_options *opt, const regime *g, int est, sweep *s)
 {
-    static const float dec_rates[] = {0.25f, 0.5f, 1.0f, 2.0f, 4.0f};
-    static const float brute_rates[] = {0.125f, 0.25f, 0.5f, 1.0f, 2.0f, 4.0f};
-    static const uint32_t Ls[] = {1, 4, 16};
     static const dc_jitter jitters[] = {DC_JITTER_PER_STEP, DC_JITTER_PER_RAY, DC_JITTER_MIDPOINT};
-    const int nj = opt->quick ? 2 : 3;
     render_settings rs;
     render_settings_init(&rs);
     rs.estimator = est_kind[est];
@@ -85,29 +83,21 @@ static void add_chains(const bench_options *opt, const regime *g, int est, sweep
         sweep_add(s, &rs, 0);
         return;
     }
-    for (int j = 0; j < nj; ++j) {
+    const float *rates = est == EST_BRUTE ? g->brute_rates : g->dec_rates;
+    const int nr = est == EST_BRUTE ? g->brute_rate_count : g->dec_rate_count;
+    const int r0 = opt->quick ? nr / 2 : 0, r1 = opt->quick ? r0 + 1 : nr;
+    for (int j = 0; j < (opt->quick ? 2 : 3); ++j) {
         rs.jitter = jitters[j];
-        if (est == EST_BRUTE) {
-            const int first = opt->quick ? 2 : 0, last = g->fixed_rpp ? 6 : 5;
-            for (int r = first; r < (opt->quick ? 4 : last); ++r) {
-                rs.step_rate = brute_rates[r];
-                rs.indirect_rate = rs.step_rate * g->indirect_factor;
-                sweep_add(s, &rs, 0);
-            }
-            continue;
-        }
-        const int first = opt->quick ? 1 : 0, last = opt->quick ? 3 : g->fixed_rpp ? 5 : 4;
-        for (int r = first; r < last; ++r) {
-            rs.step_rate = dec_rates[r];
+        for (int r = r0; r < r1; ++r) {
+            rs.step_rate = rates[r];
             rs.indirect_rate = rs.step_rate * g->indirect_factor;
-            if (g->fixed_rpp) { /* L doubles along the chain */
-                rs.light_samples = 1;
-                sweep_add(s, &rs, 1);
+            if (est == EST_BRUTE) {
+                sweep_add(s, &rs, 0);
                 continue;
             }
-            for (int l = 0; l < (opt->quick ? 2 : 3); ++l) {
-                rs.light_samples = Ls[l];
-                sweep_add(s, &rs, 0);
+            for (int l = 0; l < (opt->quick ? 1 : g->L_count); ++l) {
+                rs.light_samples = g->Ls[opt->quick ? g->L_count / 2 : l];
+                sweep_add(s, &rs, g->fixed_rpp); /* regime a: L doubles along the chain */
             }
         }
     }
@@ -188,7 +178,7 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         s->ref = &gt.ref;
         s->jobs = opt->threads;
         s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 60.0 : 30.0;
-        s->chain_cap = opt->quick ? 1.0 : 30.0;
+        s->chain_cap = opt->quick ? 1.0 : 60.0;
         s->seed = 0x5eed000000000000ull ^ ((uint64_t)g->id << 32) ^ (uint64_t)e;
         add_chains(opt, g, e, s);
         if (!sweep_run(s)) {
@@ -230,6 +220,10 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         if (want) {
             snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, 100 * sweep_levels[l]);
             results_summary(res, metric, speedup);
+            if (b->extrapolated || d->extrapolated) {
+                snprintf(metric, sizeof metric, "%c_%.0fpct", g->id, 100 * sweep_levels[l]);
+                results_note_extrapolated(res, metric);
+            }
         }
     }
     ground_truth_destroy(&gt);

@@ -44,15 +44,20 @@ level_time chain_time_to(const chain *c, double level)
         lt.rpp = exp(log((double)q->rpp) + f * (log((double)p->rpp) - log((double)q->rpp)));
         return lt;
     }
-    /* Not reached: extrapolate error ~ time^-1/2 from the last checkpoint,
-     * if the chain was still converging like noise when it stopped. */
-    if (c->count >= 2 && c->end != END_PLATEAU && c->end != END_FIXED) {
+    /* Not reached: fit error^2 = bias^2 + c / time through the last two
+     * checkpoints and solve for the level, unless the fitted bias is
+     * already above it. */
+    if (c->count >= 2 && c->end != END_FIXED) {
         const checkpoint *p = &c->cp[c->count - 1], *q = &c->cp[c->count - 2];
-        if (p->rmse < PLATEAU_RATIO * q->rmse) {
-            const double r = p->rmse / level;
-            lt.seconds = p->seconds * r * r;
-            lt.rpp = (double)p->rpp * (c->grow_L ? 1.0 : r * r);
-            lt.L = c->grow_L ? (uint32_t)ceil(p->L * r * r) : p->L;
+        const double dv = 1.0 / q->seconds - 1.0 / p->seconds;
+        const double cn = dv > 0.0 ? (q->rmse * q->rmse - p->rmse * p->rmse) / dv : 0.0;
+        double b2 = p->rmse * p->rmse - cn / p->seconds;
+        if (b2 < 0.0) b2 = 0.0;
+        if (cn > 0.0 && b2 < level * level) {
+            lt.seconds = cn / (level * level - b2);
+            const double r = lt.seconds / p->seconds;
+            lt.rpp = (double)p->rpp * (c->grow_L ? 1.0 : r);
+            lt.L = c->grow_L ? (uint32_t)ceil(p->L * r) : p->L;
             lt.extrapolated = 1;
         }
     }
@@ -64,9 +69,9 @@ level_time chain_time_to(const chain *c, double level)
 typedef struct sweep_run_state {
     sweep *s;
     pthread_mutex_t lock;
-    int order[SWEEP_MAX_CHAINS];
+    int order[SWEEP_MAX_CHAINS]; /* the chains of this round */
+    int round_count;
     int next;       /* next entry of order to take */
-    int stage;      /* 1: first checkpoints only; 2: onward */
     int failed;
 } sweep_run_state;
 
@@ -96,81 +101,39 @@ static double naive_estimate(const checkpoint *p, double level)
     return r > 1.0 ? p->seconds * r * r : p->seconds;
 }
 
-/* Should chain c render its next checkpoint, which would take about
- * next_seconds in all? (caller holds the lock) It goes on only while it
- * could still be the fastest to some level it has not reached: faster
- * than the best measured time, or, for a level nobody has reached, not
- * far behind the best noise-law estimate of any chain. */
-static chain_end verdict(const sweep *s, const chain *c, double next_seconds)
-{
-    const checkpoint *p = &c->cp[c->count - 1];
-    if (c->count >= 2 && p->rmse > PLATEAU_RATIO * c->cp[c->count - 2].rmse) return END_PLATEAU;
-    if (c->count >= SWEEP_MAX_CHECKPOINTS || next_seconds > s->chain_cap) return END_CAP;
-    if (s->spent + next_seconds - p->seconds > s->budget) return END_BUDGET;
-    for (int l = 0; l < SWEEP_LEVELS; ++l) {
-        const double level = sweep_levels[l];
-        if (p->rmse <= level) continue;
-        double bar = s->best[l].seconds;
-        if (!isfinite(bar)) {
-            for (int i = 0; i < s->count; ++i) {
-                const chain *o = &s->chains[i];
-                if (o->count > 0 && o->end != END_PLATEAU) {
-                    const double e = 1.5 * naive_estimate(&o->cp[o->count - 1], level);
-                    if (e < bar) bar = e;
-                }
-            }
-        }
-        const double mine = naive_estimate(p, level);
-        if (next_seconds < bar && mine <= bar) return END_RUNNING;
-    }
-    return END_BEATEN;
-}
-
-/* Render chain c's next checkpoint, and in stage 2 go on until the
- * verdict says stop. Rays-per-pixel chains add samples to the chain's own
- * image (the time counted is cumulative); L chains render afresh. */
+/* Render chain index's next checkpoint (L chains render afresh with L
+ * doubled; rays-per-pixel chains add samples to their own image, so the
+ * time counted is cumulative). */
 static int advance(sweep_run_state *st, renderer *r, int index)
 {
     sweep *s = st->s;
     chain *c = &s->chains[index];
     const regime *g = s->g;
     const uint64_t seed = s->seed ^ bench_hash((uint64_t)index);
-    for (;;) {
-        if (st->stage == 2) {
-            /* The next checkpoint doubles the work: decide first. */
-            pthread_mutex_lock(&st->lock);
-            const chain_end e = verdict(s, c, 2.0 * c->cp[c->count - 1].seconds);
-            c->end = e;
-            pthread_mutex_unlock(&st->lock);
-            if (e != END_RUNNING) return 1;
-        }
-        render_settings rs = c->rs;
-        uint32_t target = g->min_rpp;
-        if (c->grow_L) {
-            rs.light_samples = c->rs.light_samples << c->count;
-            image_clear(&c->img);
-            c->seconds = 0.0;
-        } else {
-            target = g->min_rpp << c->count;
-        }
-        const uint32_t have = (uint32_t)c->img.samples;
-        if (render_pass(r, &rs, seed, have, target - have, &c->img) != DC_OK) return 0;
-        c->seconds += r->cpu_seconds;
-
-        pthread_mutex_lock(&st->lock);
-        s->spent += r->cpu_seconds;
-        checkpoint *p = &c->cp[c->count++];
-        p->seconds = c->seconds;
-        p->rmse = image_relative_rmse(&c->img, s->ref);
-        p->rpp = target;
-        p->L = rs.light_samples;
-        update_best(s, 0);
-        if (g->fixed_rpp && !c->grow_L) c->end = END_FIXED;
-        pthread_mutex_unlock(&st->lock);
-        if (c->end != END_RUNNING || st->stage == 1) return 1;
+    render_settings rs = c->rs;
+    uint32_t target = g->min_rpp;
+    if (c->grow_L) {
+        rs.light_samples = c->rs.light_samples << c->count;
+        image_clear(&c->img);
+        c->seconds = 0.0;
+    } else {
+        target = g->min_rpp << c->count;
     }
+    const uint32_t have = (uint32_t)c->img.samples;
+    if (render_pass(r, &rs, seed, have, target - have, &c->img) != DC_OK) return 0;
+    c->seconds += r->cpu_seconds;
+    pthread_mutex_lock(&st->lock);
+    s->spent += r->cpu_seconds;
+    checkpoint *p = &c->cp[c->count++];
+    p->seconds = c->seconds;
+    p->rmse = image_relative_rmse(&c->img, s->ref);
+    p->rpp = target;
+    p->L = rs.light_samples;
+    pthread_mutex_unlock(&st->lock);
+    return 1;
 }
 
+/* Workers take the chains of this round's list, one checkpoint each. */
 static void *worker(void *arg)
 {
     sweep_run_state *st = (sweep_run_state *)arg;
@@ -181,23 +144,20 @@ static void *worker(void *arg)
     }
     for (;;) {
         pthread_mutex_lock(&st->lock);
-        int index = -1;
-        while (st->next < st->s->count && index < 0) {
-            const int i = st->order[st->next++];
-            if (st->s->chains[i].end == END_RUNNING) index = i;
-        }
+        const int index = st->next < st->round_count && !st->failed ? st->order[st->next++] : -1;
         pthread_mutex_unlock(&st->lock);
-        if (index < 0 || st->failed) break;
+        if (index < 0) break;
         if (!advance(st, &r, index)) st->failed = 1;
     }
     renderer_destroy(&r);
     return NULL;
 }
 
-static void run_stage(sweep_run_state *st, int jobs)
+static void run_round(sweep_run_state *st, int jobs)
 {
     pthread_t t[8];
     int n = jobs < 1 ? 1 : jobs > 8 ? 8 : jobs, started = 0;
+    if (n > st->round_count) n = st->round_count;
     st->next = 0;
     for (; started < n; ++started)
         if (pthread_create(&t[started], NULL, worker, st) != 0) break;
@@ -205,20 +165,77 @@ static void run_stage(sweep_run_state *st, int jobs)
     for (int i = 0; i < started; ++i) pthread_join(t[i], NULL);
 }
 
-/* Promise of a chain after its first checkpoint: error^2 x time, the cost
- * of a given error if it falls like noise (lower is better). */
-static double promise(const chain *c)
+static const sweep *sort_sweep;
+static int sort_level;
+static int by_estimate(const void *a, const void *b)
 {
-    if (c->count == 0) return INFINITY;
-    return c->cp[0].rmse * c->cp[0].rmse * c->cp[0].seconds;
+    const chain *x = &sort_sweep->chains[*(const int *)a], *y = &sort_sweep->chains[*(const int *)b];
+    const double ex = naive_estimate(&x->cp[x->count - 1], sweep_levels[sort_level]);
+    const double ey = naive_estimate(&y->cp[y->count - 1], sweep_levels[sort_level]);
+    return ex < ey ? -1 : ex > ey;
 }
 
-static sweep *sort_target;
-static int by_promise(const void *a, const void *b)
+/* Choose the chains that get one more checkpoint: per error level not yet
+ * reached, the third of the open chains with the lowest noise-law estimate
+ * of the time to it (at least two) and the best of each step rate, unless
+ * their next checkpoint would already be slower than the best time
+ * measured for it. Chains that stop get their reason. Returns how many
+ * were chosen (in st->order). */
+static int choose_round(sweep_run_state *st)
 {
-    const double pa = promise(&sort_target->chains[*(const int *)a]);
-    const double pb = promise(&sort_target->chains[*(const int *)b]);
-    return pa < pb ? -1 : pa > pb;
+    sweep *s = st->s;
+    int open[SWEEP_MAX_CHAINS], n_open = 0;
+    for (int i = 0; i < s->count; ++i) {
+        chain *c = &s->chains[i];
+        if (c->end != END_RUNNING) continue;
+        const checkpoint *p = &c->cp[c->count - 1];
+        if (c->count >= 2 && p->rmse > PLATEAU_RATIO * c->cp[c->count - 2].rmse) c->end = END_PLATEAU;
+        else if (c->count >= SWEEP_MAX_CHECKPOINTS || 2.0 * p->seconds > s->chain_cap) c->end = END_CAP;
+        else if (p->rmse <= sweep_levels[SWEEP_LEVELS - 1]) c->end = END_DONE;
+        else open[n_open++] = i;
+    }
+    int chosen[SWEEP_MAX_CHAINS] = {0};
+    for (int l = 0; l < SWEEP_LEVELS; ++l) {
+        int cand[SWEEP_MAX_CHAINS], n = 0;
+        for (int k = 0; k < n_open; ++k) {
+            const chain *c = &s->chains[open[k]];
+            const checkpoint *p = &c->cp[c->count - 1];
+            if (p->rmse > sweep_levels[l] && 2.0 * p->seconds < s->best[l].seconds) cand[n++] = open[k];
+        }
+        sort_sweep = s;
+        sort_level = l;
+        qsort(cand, (size_t)n, sizeof cand[0], by_estimate);
+        int keep = (n + 2) / 3;
+        if (keep < 2) keep = n < 2 ? n : 2;
+        for (int k = 0; k < keep; ++k) chosen[cand[k]] = 1;
+        /* The noise law cannot see bias, which depends on the step rate:
+         * the best chain of every step rate goes on too, until it shows
+         * its plateau. */
+        for (int k = keep; k < n; ++k) {
+            int first_of_rate = 1;
+            for (int j = 0; j < k; ++j)
+                if (s->chains[cand[j]].rs.step_rate == s->chains[cand[k]].rs.step_rate) first_of_rate = 0;
+            if (first_of_rate) chosen[cand[k]] = 1;
+        }
+    }
+    /* Within the budget, the cheapest next steps first. */
+    int count = 0;
+    double planned = s->spent;
+    for (int k = 0; k < n_open; ++k) {
+        chain *c = &s->chains[open[k]];
+        if (!chosen[open[k]]) {
+            c->end = END_BEATEN;
+            continue;
+        }
+        const double next = c->grow_L ? 2.0 * c->cp[c->count - 1].seconds : c->cp[c->count - 1].seconds;
+        if (planned + next > s->budget) {
+            c->end = END_BUDGET;
+            continue;
+        }
+        planned += next;
+        st->order[count++] = open[k];
+    }
+    return count;
 }
 
 int sweep_run(sweep *s)
@@ -235,15 +252,18 @@ int sweep_run(sweep *s)
         level_time none = {INFINITY, 0, -1, 0.0, 0};
         s->best[l] = none;
     }
-    st.stage = 1;
-    run_stage(&st, s->jobs);
-    sort_target = s;
-    qsort(st.order, (size_t)s->count, sizeof st.order[0], by_promise);
-    st.stage = 2;
-    if (!st.failed) run_stage(&st, s->jobs);
-    pthread_mutex_lock(&st.lock);
+    /* Round 0: every configuration's first checkpoint. */
+    st.round_count = s->count;
+    run_round(&st, s->jobs);
+    for (int i = 0; i < s->count; ++i)
+        if (s->g->fixed_rpp && !s->chains[i].grow_L) s->chains[i].end = END_FIXED;
+    while (!st.failed) {
+        update_best(s, 0);
+        st.round_count = choose_round(&st);
+        if (st.round_count == 0) break;
+        run_round(&st, s->jobs);
+    }
     update_best(s, 1);
-    pthread_mutex_unlock(&st.lock);
     pthread_mutex_destroy(&st.lock);
     for (int i = 0; i < s->count; ++i) image_destroy(&s->chains[i].img);
     return !st.failed;

@@ -3,9 +3,11 @@
  * level: a set of configurations (step rate, L, jitter), each rendered
  * progressively as a chain of checkpoints (rays per pixel doubling, or L
  * doubling where rays per pixel are fixed), each checkpoint scored against
- * the reference. Chains that can no longer beat the best time found for
- * any error level still open to them are dropped, so the sweep spends its
- * budget near the frontier.
+ * the reference. Successive halving: every configuration gets its first
+ * checkpoint; then, round by round, for each error level the third of the
+ * chains nearest to it (by the noise law error^2 x time) and the best
+ * chain of each step rate (bias depends on the rate, and the noise law
+ * cannot see it) get one more; the others stop.
  */
 #ifndef BENCH_SWEEP_H
 #define BENCH_SWEEP_H
@@ -30,7 +32,16 @@ typedef struct checkpoint {
     uint32_t rpp, L;
 } checkpoint;
 
-typedef enum chain_end { END_RUNNING, END_PLATEAU, END_CAP, END_BEATEN, END_BUDGET, END_FIXED } chain_end;
+/* Why a chain stopped. */
+typedef enum chain_end {
+    END_RUNNING,
+    END_PLATEAU, /* a doubling hardly lowered the error: bias, not noise */
+    END_CAP,     /* the next checkpoint would pass the chain's time cap */
+    END_BEATEN,  /* others are closer to every level it has not reached */
+    END_BUDGET,  /* the estimator's time budget is spent */
+    END_FIXED,   /* nothing to grow (one ray per pixel, fixed L) */
+    END_DONE     /* below the lowest level */
+} chain_end;
 
 typedef struct chain {
     render_settings rs;
@@ -45,7 +56,8 @@ typedef struct chain {
 /* Where an estimator first reaches a level. */
 typedef struct level_time {
     double seconds;     /* INFINITY when never reached */
-    int extrapolated;   /* from the last checkpoint with error ~ time^-1/2 */
+    int extrapolated;   /* from error^2 = bias^2 + c / time fitted through
+                           the chain's last two checkpoints */
     int chain;          /* index, -1 if none */
     double rpp;         /* rays per pixel at the crossing (interpolated) */
     uint32_t L;
@@ -73,7 +85,8 @@ int sweep_add(sweep *s, const render_settings *rs, int grow_L);
 int sweep_run(sweep *s);
 
 /*! chain_time_to() : when chain c first reaches error level (interpolated
- *  in log-log between checkpoints, or extrapolated), INFINITY if never. */
+ *  in log-log between checkpoints, or extrapolated with the bias-plus-noise
+ *  law), INFINITY if never. */
 level_time chain_time_to(const chain *c, double level);
 
 #endif
