@@ -108,23 +108,35 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
         s->t0 = b->t0[i];
         s->t1 = b->t1[i];
         s->g = b->g[i];
-        float od[3], e[3];
-        for (int c = 0; c < 3; ++c) od[c] = (ss[c] + sa[c]) * len;
-        /* Grey extinction (any albedo) is the common case: one exp. */
-        if (od[0] == od[1] && od[1] == od[2]) e[0] = e[1] = e[2] = expf(-od[0]);
-        else for (int c = 0; c < 3; ++c) e[c] = expf(-od[c]);
-        double m = 0.0;
         for (int c = 0; c < 3; ++c) {
             s->sigma_s[c] = ss[c];
             s->sigma_a[c] = sa[c];
             s->emission[c] = le[c];
             s->tau0[c] = (float)tau[c];
-            /* Scatter mass, integral of sigma_s T over the step:
-             * sigma_s T(t0) len (1 - e^-od) / od. */
-            const float frac = od[c] > 1e-3f ? (1.0f - e[c]) / od[c] : 1.0f - 0.5f * od[c];
-            m += (double)(ss[c] * len * frac) * T[c];
-            tau[c] += od[c];
-            T[c] *= e[c];
+        }
+        /* Scatter mass, integral of sigma_s T over the step:
+         * sigma_s T(t0) len (1 - e^-od) / od per channel. */
+        const float st0 = ss[0] + sa[0], st1 = ss[1] + sa[1], st2 = ss[2] + sa[2];
+        double m;
+        if (st0 == st1 && st1 == st2) {
+            /* Grey extinction (any albedo), the common case: one exp. */
+            const float od = st0 * len, e = expf(-od);
+            const float frac = len * (od > 1e-3f ? (1.0f - e) / od : 1.0f - 0.5f * od);
+            m = (ss[0] * T[0] + ss[1] * T[1] + ss[2] * T[2]) * frac;
+            for (int c = 0; c < 3; ++c) {
+                tau[c] += od;
+                T[c] *= e;
+            }
+        } else {
+            const float st[3] = {st0, st1, st2};
+            m = 0.0;
+            for (int c = 0; c < 3; ++c) {
+                const float od = st[c] * len, e = expf(-od);
+                const float frac = len * (od > 1e-3f ? (1.0f - e) / od : 1.0f - 0.5f * od);
+                m += ss[c] * T[c] * frac;
+                tau[c] += od;
+                T[c] *= e;
+            }
         }
         emissive |= (le[0] + le[1] + le[2]) > 0.0f;
         mass += m * (1.0 / 3.0);
