@@ -54,7 +54,7 @@ static const regime regimes[] = {
      {0.25f, 0.5f, 1, 2}, 4, {1, 4, 16}, 3, {0.125f, 0.25f, 0.5f, 1}, 4},
     {'c', "c_cloud_multiple", "WDAS cloud, multiple scattering (4 bounces), 1 sphere light, 64+ rays per pixel",
      {MEDIUM_CLOUD, 0, 0.05f, 0.95f, 0.3f, 0, NULL, 1}, stage_c, 12, 12, 0, 64, 0, 4, 0.5f, 2.0f, 8, 0.004, 0.015,
-     {0.25f, 0.5f, 1}, 3, {1, 4}, 2, {0.125f, 0.25f, 0.5f, 1}, 4},
+     {0.25f, 0.5f, 1}, 3, {1, 4}, 2, {0.125f, 0.25f, 0.5f}, 3},
     {'d', "d_dense_smoke", "smoke.vdb, optical depth > 10, 1 sphere light, 16+ rays per pixel",
      {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 1}, stage_d, 12, 16, 0, 16, 0, 0, 1.0f, 8.0f, 16, 0.004, 0.03,
      {1, 2, 4}, 3, {4, 16}, 2, {1, 2, 4}, 3},

@@ -6,8 +6,8 @@
  * Times are thread CPU seconds of single-threaded renders (opt->threads
  * chains run side by side), so other load on the machine does not enter.
  * A level no configuration reached within the budget is extrapolated (the
- * best over chains of error^2 = bias^2 + c / time fitted through each
- * chain's last two checkpoints), and marked "~".
+ * best over chains of error^2 = bias^2 + c / time fitted to each chain's
+ * checkpoints), and marked "~".
  */
 #include <math.h>
 #include <stdio.h>
@@ -177,7 +177,7 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         s->sc = &sc;
         s->ref = &gt.ref;
         s->jobs = opt->threads;
-        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 60.0 : 30.0;
+        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 90.0 : 30.0;
         s->chain_cap = opt->quick ? 1.0 : 60.0;
         s->seed = 0x5eed000000000000ull ^ ((uint64_t)g->id << 32) ^ (uint64_t)e;
         add_chains(opt, g, e, s);

@@ -4,8 +4,9 @@
  * (timed_shader.h) and the time inside eval() is set against the render's
  * CPU time, for a trivial shader (homogeneous) and for the VDB shader.
  * "!eval" is the share outside eval(); "!shader" the share outside every
- * shader callback (samples() and majorant() are called once per interval
- * of every camera and shadow ray).
+ * shader callback: samples() and majorant() are called once per interval
+ * of every camera and shadow ray (majorant() even where no tracking
+ * needs it), and are shown apart.
  * Then the allocations per ray once warm, counted through the context's
  * allocator, for every estimator and for path continuation.
  */
@@ -72,7 +73,7 @@ static int measure_overhead(const bench_options *opt, results *res, const overhe
         rs.pixel_center = 1;
         /* Warm, then measure the fastest of a few passes (wall clock, as
          * the shim's: see timed_shader.c). */
-        double best_total = INFINITY, best_share = 0.0, best_eval = 0.0, best_other = 0.0;
+        double best_total = INFINITY, best_share = 0.0, best_eval = 0.0, best_samples = 0.0, best_major = 0.0;
         uint64_t points = 0;
         for (int rep = 0; rep < (opt->quick ? 2 : 6) && !bad; ++rep) {
             image_clear(&img);
@@ -83,7 +84,8 @@ static int measure_overhead(const bench_options *opt, results *res, const overhe
             if (rep > 0 && total < best_total) {
                 best_total = total;
                 best_eval = eval;
-                best_other = timed_shader_other_seconds(&sc.timed);
+                best_samples = timed_shader_samples_seconds(&sc.timed);
+                best_major = timed_shader_majorant_seconds(&sc.timed);
                 best_share = 1.0 - eval / total;
                 points = sc.timed.eval_points;
             }
@@ -93,16 +95,17 @@ static int measure_overhead(const bench_options *opt, results *res, const overhe
         k.L = runs[i].L;
         k.step_rate = oc->rate;
         k.rpp = 1;
+        const double best_other = best_samples + best_major, per = 1e9 / (double)points;
         const double outside_shader = 1.0 - (best_eval + best_other) / best_total;
         results_row(res, &k, "overhead_fraction", best_share);
         results_row(res, &k, "overhead_fraction_all_callbacks", outside_shader);
-        results_row(res, &k, "eval_ns_per_point", 1e9 * best_eval / (double)points);
-        results_row(res, &k, "samples_majorant_ns_per_point", 1e9 * best_other / (double)points);
-        results_row(res, &k, "other_ns_per_point", 1e9 * (best_total - best_eval - best_other) / (double)points);
-        printf("%-12s %-12s L=%u %7.1f ms %6.1f%% %6.1f%%  %7.1f %7.1f %7.1f\n", oc->name, runs[i].name,
-               runs[i].L, 1e3 * best_total, 100 * best_share, 100 * outside_shader,
-               1e9 * best_eval / (double)points, 1e9 * best_other / (double)points,
-               1e9 * (best_total - best_eval - best_other) / (double)points);
+        results_row(res, &k, "eval_ns_per_point", per * best_eval);
+        results_row(res, &k, "samples_ns_per_point", per * best_samples);
+        results_row(res, &k, "majorant_ns_per_point", per * best_major);
+        results_row(res, &k, "other_ns_per_point", per * (best_total - best_eval - best_other));
+        printf("%-12s %-12s L=%u %7.1f ms %6.1f%% %6.1f%%  %7.1f %7.1f %7.1f %7.1f\n", oc->name, runs[i].name,
+               runs[i].L, 1e3 * best_total, 100 * best_share, 100 * outside_shader, per * best_eval,
+               per * best_samples, per * best_major, per * (best_total - best_eval - best_other));
         if (oc->medium == MEDIUM_CLOUD && i == 0) results_summary(res, "overhead_vdb", best_share);
     }
     image_destroy(&img);
@@ -168,9 +171,9 @@ int section_overhead(const bench_options *opt, results *res)
 {
     printf("\n== Integrator overhead: time outside shader eval (%dx%d, 1 ray per pixel centre, wall clock) ==\n",
            OVERHEAD_SIZE, OVERHEAD_SIZE);
-    printf("%-12s %-16s %10s %7s %7s  %7s %7s %7s\n", "shader", "estimator", "CPU", "!eval", "!shader",
-           "eval", "samples", "rest");
-    printf("%-12s %-16s %10s %7s %7s  %7s %7s %7s\n", "", "", "", "", "", "ns/pt", "ns/pt", "ns/pt");
+    printf("%-12s %-16s %10s %7s %7s  %7s %7s %7s %7s\n", "shader", "estimator", "time", "!eval", "!shader",
+           "eval", "samples", "majrnt", "rest");
+    printf("%-12s %-16s %10s %7s %7s  %7s %7s %7s %7s\n", "", "", "", "", "", "ns/pt", "ns/pt", "ns/pt", "ns/pt");
     int bad = 0;
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) bad |= measure_overhead(opt, res, &cases[i]);
     double worst = 0.0;

@@ -26,40 +26,70 @@ int sweep_add(sweep *s, const render_settings *rs, int grow_L)
     return 1;
 }
 
+/* Fit error^2 = B + C / time to the chain's checkpoints (least squares on
+ * relative residuals), B >= 0: the bias-plus-noise law. Returns 0 when the
+ * fit is useless (fewer than two checkpoints, or C <= 0). */
+static int fit_law(const chain *c, double *B, double *C)
+{
+    if (c->count < 2) return 0;
+    double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int k = 0; k < c->count; ++k) {
+        const double x = 1.0 / c->cp[k].seconds, y = c->cp[k].rmse * c->cp[k].rmse, w = 1.0 / (y * y);
+        sw += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+    }
+    const double det = sw * sxx - sx * sx;
+    if (!(det > 0.0)) return 0;
+    double slope = (sw * sxy - sx * sy) / det, icpt = (sy - slope * sx) / sw;
+    if (icpt < 0.0) { /* no bias: refit C alone through the origin */
+        icpt = 0.0;
+        slope = sxy / sxx;
+    }
+    *B = icpt;
+    *C = slope;
+    return slope > 0.0;
+}
+
 level_time chain_time_to(const chain *c, double level)
 {
     level_time lt = {INFINITY, 0, -1, 0.0, 0};
-    for (int k = 0; k < c->count; ++k) {
-        const checkpoint *p = &c->cp[k];
-        if (p->rmse > level) continue;
-        lt.L = p->L;
-        if (k == 0) { /* nothing cheaper was allowed */
-            lt.seconds = p->seconds;
-            lt.rpp = p->rpp;
-            return lt;
-        }
-        const checkpoint *q = &c->cp[k - 1];
-        const double f = (log(level) - log(q->rmse)) / (log(p->rmse) - log(q->rmse));
-        lt.seconds = exp(log(q->seconds) + f * (log(p->seconds) - log(q->seconds)));
-        lt.rpp = exp(log((double)q->rpp) + f * (log((double)p->rpp) - log((double)q->rpp)));
+    if (c->count == 0) return lt;
+    const checkpoint *first = &c->cp[0], *last = &c->cp[c->count - 1];
+    if (first->rmse <= level) { /* nothing cheaper was allowed */
+        lt.seconds = first->seconds;
+        lt.rpp = first->rpp;
+        lt.L = first->L;
         return lt;
     }
-    /* Not reached: fit error^2 = bias^2 + c / time through the last two
-     * checkpoints and solve for the level, unless the fitted bias is
-     * already above it. */
-    if (c->count >= 2 && c->end != END_FIXED) {
-        const checkpoint *p = &c->cp[c->count - 1], *q = &c->cp[c->count - 2];
-        const double dv = 1.0 / q->seconds - 1.0 / p->seconds;
-        const double cn = dv > 0.0 ? (q->rmse * q->rmse - p->rmse * p->rmse) / dv : 0.0;
-        double b2 = p->rmse * p->rmse - cn / p->seconds;
-        if (b2 < 0.0) b2 = 0.0;
-        if (cn > 0.0 && b2 < level * level) {
-            lt.seconds = cn / (level * level - b2);
-            const double r = lt.seconds / p->seconds;
-            lt.rpp = (double)p->rpp * (c->grow_L ? 1.0 : r);
-            lt.L = c->grow_L ? (uint32_t)ceil(p->L * r) : p->L;
-            lt.extrapolated = 1;
+    double B, C;
+    const int law = fit_law(c, &B, &C);
+    for (int k = 1; k < c->count; ++k) {
+        const checkpoint *p = &c->cp[k], *q = &c->cp[k - 1];
+        if (p->rmse > level) continue;
+        /* Crossed between q and p: the fitted law, which uses every
+         * checkpoint and so is less noisy than the two, kept inside
+         * [q, p]; log-log interpolation if the law does not reach it. */
+        double t = law && level * level > B ? C / (level * level - B) : NAN;
+        if (!(t >= q->seconds && t <= p->seconds)) {
+            const double f = (log(level) - log(q->rmse)) / (log(p->rmse) - log(q->rmse));
+            t = exp(log(q->seconds) + f * (log(p->seconds) - log(q->seconds)));
         }
+        lt.seconds = t;
+        lt.rpp = c->grow_L ? p->rpp : q->rpp * t / q->seconds;
+        lt.L = c->grow_L ? (uint32_t)ceil(q->L * t / q->seconds) : p->L;
+        return lt;
+    }
+    /* Not reached: the law, unless its bias is already above the level. */
+    if (law && c->end != END_FIXED && B < level * level) {
+        lt.seconds = C / (level * level - B);
+        if (lt.seconds < last->seconds) lt.seconds = last->seconds;
+        const double r = lt.seconds / last->seconds;
+        lt.rpp = (double)last->rpp * (c->grow_L ? 1.0 : r);
+        lt.L = c->grow_L ? (uint32_t)ceil(last->L * r) : last->L;
+        lt.extrapolated = 1;
     }
     return lt;
 }

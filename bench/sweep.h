@@ -56,8 +56,8 @@ typedef struct chain {
 /* Where an estimator first reaches a level. */
 typedef struct level_time {
     double seconds;     /* INFINITY when never reached */
-    int extrapolated;   /* from error^2 = bias^2 + c / time fitted through
-                           the chain's last two checkpoints */
+    int extrapolated;   /* beyond the checkpoints, from error^2 = bias^2 +
+                           c / time fitted to them */
     int chain;          /* index, -1 if none */
     double rpp;         /* rays per pixel at the crossing (interpolated) */
     uint32_t L;
@@ -84,9 +84,10 @@ int sweep_add(sweep *s, const render_settings *rs, int grow_L);
  *  then the most promising onward) and fill s->best. @return 1 on success. */
 int sweep_run(sweep *s);
 
-/*! chain_time_to() : when chain c first reaches error level (interpolated
- *  in log-log between checkpoints, or extrapolated with the bias-plus-noise
- *  law), INFINITY if never. */
+/*! chain_time_to() : when chain c first reaches error level: between the
+ *  two checkpoints that straddle it, from the bias-plus-noise law fitted to
+ *  all of them (or log-log interpolation); past the last one, extrapolated
+ *  with that law; INFINITY if never. */
 level_time chain_time_to(const chain *c, double level);
 
 #endif

@@ -25,6 +25,7 @@
 #include "render.h"
 #include "scene.h"
 #include "shader_params.h"
+#include "sweep.h"
 #include "timed_shader.h"
 
 #define PI 3.14159265358979323846
@@ -236,13 +237,43 @@ static void test_timed_shader_and_allocator(void **state)
     scene_destroy(&timed);
 }
 
+/* Time to an error level from a chain that follows error^2 = B + C / t
+ * exactly: between checkpoints and beyond them, the law's own answer;
+ * unreachable below the bias; the first checkpoint when it is already
+ * below the level. */
+static void test_time_to_level(void **state)
+{
+    (void)state;
+    chain c;
+    memset(&c, 0, sizeof c);
+    const double B = 0.0001, C = 0.004; /* bias 1%, noise 6.3% at 1 s */
+    for (int k = 0; k < 5; ++k) {
+        const double t = 0.5 * (double)(1 << k);
+        c.cp[k].seconds = t;
+        c.cp[k].rmse = sqrt(B + C / t);
+        c.cp[k].rpp = 16u << k;
+        c.cp[k].L = 1;
+    }
+    c.count = 5;
+    c.end = END_CAP;
+    level_time inside = chain_time_to(&c, 0.03); /* crossed between 4 s and 8 s */
+    assert_false(inside.extrapolated);
+    assert_true(fabs(inside.seconds - C / (0.03 * 0.03 - B)) < 1e-9);
+    level_time beyond = chain_time_to(&c, 0.015);
+    assert_true(beyond.extrapolated);
+    assert_true(fabs(beyond.seconds - C / (0.015 * 0.015 - B)) < 1e-6);
+    assert_true(isinf(chain_time_to(&c, 0.009).seconds)); /* below the bias */
+    level_time easy = chain_time_to(&c, 0.5);
+    assert_true(easy.seconds == 0.5 && easy.rpp == 16);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sphere_light_irradiance), cmocka_unit_test(test_light_choice_unbiased),
         cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_free_flight_homogeneous),
         cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_rmse_correction),
-        cmocka_unit_test(test_timed_shader_and_allocator),
+        cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_time_to_level),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

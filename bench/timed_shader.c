@@ -59,10 +59,10 @@ static dc_status timed_bounds(const dc_bounds_args *args)
     return ti->ts->inner->bounds(&a);
 }
 
-static void count_other(timed_shader *ts, uint64_t t0, uint64_t t1)
+static void count_call(uint64_t *ns, uint64_t *calls, uint64_t t0, uint64_t t1)
 {
-    __atomic_fetch_add(&ts->other_ns, t1 - t0, __ATOMIC_RELAXED);
-    __atomic_fetch_add(&ts->other_calls, 1, __ATOMIC_RELAXED);
+    __atomic_fetch_add(ns, t1 - t0, __ATOMIC_RELAXED);
+    __atomic_fetch_add(calls, 1, __ATOMIC_RELAXED);
 }
 
 static uint32_t timed_samples(const dc_interval_args *args)
@@ -72,7 +72,7 @@ static uint32_t timed_samples(const dc_interval_args *args)
     a.instance = ti->inner;
     const uint64_t t0 = now_ns();
     const uint32_t n = ti->ts->inner->samples(&a);
-    count_other(ti->ts, t0, now_ns());
+    count_call(&ti->ts->samples_ns, &ti->ts->samples_calls, t0, now_ns());
     return n;
 }
 
@@ -83,7 +83,7 @@ static dc_status timed_majorant(const dc_interval_args *args, float *out)
     a.instance = ti->inner;
     const uint64_t t0 = now_ns();
     const dc_status st = ti->ts->inner->majorant(&a, out);
-    count_other(ti->ts, t0, now_ns());
+    count_call(&ti->ts->majorant_ns, &ti->ts->majorant_calls, t0, now_ns());
     return st;
 }
 
@@ -144,8 +144,10 @@ void timed_shader_reset(timed_shader *ts)
     __atomic_store_n(&ts->eval_ns, 0, __ATOMIC_RELAXED);
     __atomic_store_n(&ts->eval_calls, 0, __ATOMIC_RELAXED);
     __atomic_store_n(&ts->eval_points, 0, __ATOMIC_RELAXED);
-    __atomic_store_n(&ts->other_ns, 0, __ATOMIC_RELAXED);
-    __atomic_store_n(&ts->other_calls, 0, __ATOMIC_RELAXED);
+    __atomic_store_n(&ts->samples_ns, 0, __ATOMIC_RELAXED);
+    __atomic_store_n(&ts->samples_calls, 0, __ATOMIC_RELAXED);
+    __atomic_store_n(&ts->majorant_ns, 0, __ATOMIC_RELAXED);
+    __atomic_store_n(&ts->majorant_calls, 0, __ATOMIC_RELAXED);
 }
 
 /* ns measured over calls timed calls, less half a clock pair each. */
@@ -163,14 +165,20 @@ double timed_shader_eval_seconds(const timed_shader *ts)
     return corrected_seconds(&ts->eval_ns, &ts->eval_calls, ts->clock_pair_ns);
 }
 
-double timed_shader_other_seconds(const timed_shader *ts)
+double timed_shader_samples_seconds(const timed_shader *ts)
 {
-    return corrected_seconds(&ts->other_ns, &ts->other_calls, ts->clock_pair_ns);
+    return corrected_seconds(&ts->samples_ns, &ts->samples_calls, ts->clock_pair_ns);
+}
+
+double timed_shader_majorant_seconds(const timed_shader *ts)
+{
+    return corrected_seconds(&ts->majorant_ns, &ts->majorant_calls, ts->clock_pair_ns);
 }
 
 double timed_shader_instrument_seconds(const timed_shader *ts)
 {
     const double calls = (double)(__atomic_load_n(&ts->eval_calls, __ATOMIC_RELAXED) +
-                                  __atomic_load_n(&ts->other_calls, __ATOMIC_RELAXED));
+                                  __atomic_load_n(&ts->samples_calls, __ATOMIC_RELAXED) +
+                                  __atomic_load_n(&ts->majorant_calls, __ATOMIC_RELAXED));
     return calls * ts->clock_pair_ns * 1e-9;
 }

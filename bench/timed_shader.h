@@ -22,8 +22,10 @@ typedef struct timed_shader {
     uint64_t eval_ns;     /* time inside inner eval() calls */
     uint64_t eval_calls;
     uint64_t eval_points;
-    uint64_t other_ns;    /* time inside samples() and majorant() */
-    uint64_t other_calls;
+    uint64_t samples_ns;  /* time inside samples() */
+    uint64_t samples_calls;
+    uint64_t majorant_ns; /* time inside majorant() */
+    uint64_t majorant_calls;
     double clock_pair_ns; /* cost of two clock reads, measured at init */
 } timed_shader;
 
@@ -38,8 +40,10 @@ void timed_shader_reset(timed_shader *ts);
  *  minus the measured cost of the two clock reads around each call. */
 double timed_shader_eval_seconds(const timed_shader *ts);
 
-/*! timed_shader_other_seconds() : the same for samples() and majorant(). */
-double timed_shader_other_seconds(const timed_shader *ts);
+/*! timed_shader_samples_seconds() / timed_shader_majorant_seconds() : the
+ *  same for samples() and for majorant(). */
+double timed_shader_samples_seconds(const timed_shader *ts);
+double timed_shader_majorant_seconds(const timed_shader *ts);
 
 /*! timed_shader_instrument_seconds() : what the clock reads themselves
  *  added to the render (two per timed call), to take out of its total. */
