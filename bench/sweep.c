@@ -151,9 +151,18 @@ static int advance(sweep_run_state *st, renderer *r, int index)
     }
     const uint32_t have = (uint32_t)c->img.samples;
     if (render_pass(r, &rs, seed, have, target - have, &c->img) != DC_OK) return 0;
-    c->seconds += r->cpu_seconds;
+    double seconds = r->cpu_seconds, spent = seconds;
+    /* A render this short is timed again (the same seed gives the same
+     * image): the fastest of three. */
+    for (int rep = 0; c->grow_L && seconds < 0.2 && rep < 2; ++rep) {
+        image_clear(&c->img);
+        if (render_pass(r, &rs, seed, 0, target, &c->img) != DC_OK) return 0;
+        spent += r->cpu_seconds;
+        if (r->cpu_seconds < seconds) seconds = r->cpu_seconds;
+    }
+    c->seconds += seconds;
     pthread_mutex_lock(&st->lock);
-    s->spent += r->cpu_seconds;
+    s->spent += spent;
     checkpoint *p = &c->cp[c->count++];
     p->seconds = c->seconds;
     p->rmse = image_relative_rmse(&c->img, s->ref);
@@ -205,7 +214,8 @@ static int by_estimate(const void *a, const void *b)
     return ex < ey ? -1 : ex > ey;
 }
 
-/* Choose the chains that get one more checkpoint: per error level not yet
+/* Choose the chains that get one more checkpoint: all of them while that
+ * costs at most half the budget left; else, per error level not yet
  * reached, the third of the open chains with the lowest noise-law estimate
  * of the time to it (at least two) and the best of each step rate, unless
  * their next checkpoint would already be slower than the best time
@@ -248,7 +258,15 @@ static int choose_round(sweep_run_state *st)
             if (first_of_rate) chosen[cand[k]] = 1;
         }
     }
-    /* Within the budget, the cheapest next steps first. */
+    /* While every open chain's next checkpoint fits in half of what is
+     * left of the budget, none needs to be dropped. */
+    double all_next = 0.0;
+    for (int k = 0; k < n_open; ++k) {
+        const chain *c = &s->chains[open[k]];
+        all_next += c->grow_L ? 2.0 * c->cp[c->count - 1].seconds : c->cp[c->count - 1].seconds;
+    }
+    if (all_next <= 0.5 * (s->budget - s->spent))
+        for (int k = 0; k < n_open; ++k) chosen[open[k]] = 1;
     int count = 0;
     double planned = s->spent;
     for (int k = 0; k < n_open; ++k) {

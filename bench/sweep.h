@@ -4,7 +4,8 @@
  * progressively as a chain of checkpoints (rays per pixel doubling, or L
  * doubling where rays per pixel are fixed), each checkpoint scored against
  * the reference. Successive halving: every configuration gets its first
- * checkpoint; then, round by round, for each error level the third of the
+ * checkpoint; then, round by round, all of them while the budget allows,
+ * and once it does not, for each error level the third of the
  * chains nearest to it (by the noise law error^2 x time) and the best
  * chain of each step rate (bias depends on the rate, and the noise law
  * cannot see it) get one more; the others stop.
