@@ -177,7 +177,7 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         s->sc = &sc;
         s->ref = &gt.ref;
         s->jobs = opt->threads;
-        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 90.0 : 30.0;
+        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 90.0 : 40.0;
         s->chain_cap = opt->quick ? 1.0 : 60.0;
         s->seed = 0x5eed000000000000ull ^ ((uint64_t)g->id << 32) ^ (uint64_t)e;
         add_chains(opt, g, e, s);

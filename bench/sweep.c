@@ -215,7 +215,7 @@ static int by_estimate(const void *a, const void *b)
 }
 
 /* Choose the chains that get one more checkpoint: all of them while that
- * costs at most half the budget left; else, per error level not yet
+ * costs at most a quarter of the budget left; else, per error level not yet
  * reached, the third of the open chains with the lowest noise-law estimate
  * of the time to it (at least two) and the best of each step rate, unless
  * their next checkpoint would already be slower than the best time
@@ -258,14 +258,14 @@ static int choose_round(sweep_run_state *st)
             if (first_of_rate) chosen[cand[k]] = 1;
         }
     }
-    /* While every open chain's next checkpoint fits in half of what is
+    /* While every open chain's next checkpoint fits in a quarter of what is
      * left of the budget, none needs to be dropped. */
     double all_next = 0.0;
     for (int k = 0; k < n_open; ++k) {
         const chain *c = &s->chains[open[k]];
         all_next += c->grow_L ? 2.0 * c->cp[c->count - 1].seconds : c->cp[c->count - 1].seconds;
     }
-    if (all_next <= 0.5 * (s->budget - s->spent))
+    if (all_next <= 0.25 * (s->budget - s->spent))
         for (int k = 0; k < n_open; ++k) chosen[open[k]] = 1;
     int count = 0;
     double planned = s->spent;
