@@ -26,6 +26,10 @@ static void usage(FILE *out)
             "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads\n"
             "  --regimes IDS    equal-error regimes to run (default abcd)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
+            "  --guide-points K light-guide points of the guided decoupled sweep (default 8;\n"
+            "                   0 sweeps the plain sigma_s T pdf only)\n"
+            "  --guide-rate R   step rate of the guide's shadow rays relative to the shadow\n"
+            "                   step rate, (0, 1] (default 0.25)\n"
             "  --quick          smaller sweeps: checks the harness, not the library\n");
 }
 
@@ -45,12 +49,15 @@ int main(int argc, char **argv)
     memset(&opt, 0, sizeof opt);
     opt.threads = 2;
     opt.regimes = "abcd";
+    opt.guide_points = 8;
+    opt.guide_rate = 0.25f;
     const char *sections = NULL;
     static const struct option longs[] = {
         {"data", required_argument, NULL, 'd'},     {"plugins", required_argument, NULL, 'p'},
         {"out", required_argument, NULL, 'o'},      {"dcrender", required_argument, NULL, 'r'},
         {"sections", required_argument, NULL, 's'}, {"regimes", required_argument, NULL, 'g'},
         {"threads", required_argument, NULL, 't'},  {"quick", no_argument, NULL, 'q'},
+        {"guide-points", required_argument, NULL, 'k'}, {"guide-rate", required_argument, NULL, 'R'},
         {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "h", longs, NULL)) != -1) {
@@ -69,6 +76,20 @@ int main(int argc, char **argv)
             }
             break;
         case 'q': opt.quick = 1; break;
+        case 'k':
+            opt.guide_points = atoi(optarg);
+            if (opt.guide_points < 0 || opt.guide_points > 256) {
+                fprintf(stderr, "dcbench: --guide-points %s is not in [0, 256]\n", optarg);
+                return 2;
+            }
+            break;
+        case 'R':
+            opt.guide_rate = (float)atof(optarg);
+            if (!(opt.guide_rate > 0.0f && opt.guide_rate <= 1.0f)) {
+                fprintf(stderr, "dcbench: --guide-rate %s is not in (0, 1]\n", optarg);
+                return 2;
+            }
+            break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }

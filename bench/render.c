@@ -37,6 +37,8 @@ void render_settings_init(render_settings *rs)
     rs->indirect_rate = 1.0f;
     rs->light_samples = 1;
     rs->jitter = DC_JITTER_PER_STEP;
+    rs->guide_points = 0;
+    rs->guide_step_rate = 0.25f;
 }
 
 dc_status renderer_create(renderer *r, const scene *sc, int threads)
@@ -83,6 +85,8 @@ dc_status render_sample(const renderer *r, int tid, const render_settings *rs, c
     set_rates(&eo, rs->step_rate);
     eo.march.jitter = eo.shadow.jitter = rs->jitter;
     eo.light_samples = rs->light_samples;
+    eo.guide_points = rs->guide_points;
+    eo.guide_step_rate = rs->guide_step_rate;
     eo.light = lights_sample;
     eo.light_user = (void *)&sc->lights;
 

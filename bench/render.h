@@ -24,10 +24,13 @@ typedef struct render_settings {
     dc_jitter jitter;
     int max_bounces;        /* scattering events after the first; 0 = single scattering */
     int pixel_center;       /* 1: every camera ray through its pixel centre */
+    uint32_t guide_points;  /* decoupled: light-guide points K, 0 = plain sigma_s T pdf */
+    float guide_step_rate;  /* decoupled: the guide's shadow step rate relative to step_rate */
 } render_settings;
 
 /*! render_settings_init() : decoupled, rate 1, L 1, per-step jitter,
- *  single scattering, random positions in the pixel. */
+ *  single scattering, random positions in the pixel, no light guide
+ *  (guide step rate at the library's default). */
 void render_settings_init(render_settings *rs);
 
 /* Per-thread buffers for rendering one scene, kept warm across passes. */

@@ -19,10 +19,13 @@
 #include "sections.h"
 #include "sweep.h"
 
-enum { EST_DECOUPLED, EST_BRUTE, EST_TRACKING, EST_COUNT };
-static const char *const est_names[EST_COUNT] = {"decoupled", "brute_force", "tracking"};
-static const dc_estimator est_kind[EST_COUNT] = {DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_BRUTE_FORCE,
-                                                 DC_ESTIMATOR_REFERENCE};
+/* Decoupled marching is swept twice, with the plain sigma_s T distance pdf
+ * and with the light guide (dc_estimate_options.guide_points), each on a
+ * budget of its own; the speed-up is that of the faster of the two. */
+enum { EST_DECOUPLED, EST_GUIDED, EST_BRUTE, EST_TRACKING, EST_COUNT };
+static const char *const est_names[EST_COUNT] = {"decoupled", "decoupled_guided", "brute_force", "tracking"};
+static const dc_estimator est_kind[EST_COUNT] = {DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_DECOUPLED,
+                                                 DC_ESTIMATOR_BRUTE_FORCE, DC_ESTIMATOR_REFERENCE};
 
 /* What the medium looks like to the camera at step rate 1. */
 typedef struct medium_facts {
@@ -79,6 +82,10 @@ static void add_chains(const bench_options *opt, const regime *g, int est, sweep
     rs.estimator = est_kind[est];
     rs.pixel_center = g->pixel_center;
     rs.max_bounces = g->max_bounces;
+    if (est == EST_GUIDED) {
+        rs.guide_points = (uint32_t)opt->guide_points;
+        rs.guide_step_rate = opt->guide_rate;
+    }
     if (est == EST_TRACKING) {
         sweep_add(s, &rs, 0);
         return;
@@ -110,7 +117,7 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
         k.step_rate = c->rs.step_rate;
         k.jitter = jitter_name(c->rs.jitter);
     }
-    if (est == EST_DECOUPLED) k.L = L;
+    if (est == EST_DECOUPLED || est == EST_GUIDED) k.L = L;
     k.rpp = rpp;
     return k;
 }
@@ -118,7 +125,7 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
 static void print_level(const regime *g, int est, const sweep *s, int l, const level_time *brute)
 {
     const level_time *t = &s->best[l];
-    printf("%4.0f%%  %-12s", 100.0 * sweep_levels[l], est_names[est]);
+    printf("%4.0f%%  %-16s", 100.0 * sweep_levels[l], est_names[est]);
     if (t->chain < 0 || !isfinite(t->seconds)) {
         printf(" %9s   (not reached: every configuration stopped on bias or budget)\n", "-");
         return;
@@ -126,7 +133,7 @@ static void print_level(const regime *g, int est, const sweep *s, int l, const l
     const chain *c = &s->chains[t->chain];
     printf(" %s%8.3g", t->extrapolated ? "~" : " ", t->seconds);
     if (est == EST_TRACKING) printf(" %6s %4s %-8s", "-", "-", "-");
-    else if (est == EST_DECOUPLED) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
+    else if (est == EST_DECOUPLED || est == EST_GUIDED) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
     else printf(" %6g %4s %-8s", (double)c->rs.step_rate, "-", jitter_name(c->rs.jitter));
     printf(" %7.0f", g->fixed_rpp ? 1.0 : t->rpp);
     if (est != EST_BRUTE && brute->chain >= 0 && isfinite(brute->seconds))
@@ -172,6 +179,11 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
     static sweep sweeps[EST_COUNT];
     for (int e = 0; e < EST_COUNT; ++e) {
         sweep *s = &sweeps[e];
+        if (e == EST_GUIDED && opt->guide_points == 0) {
+            memset(s, 0, sizeof *s);
+            for (int l = 0; l < SWEEP_LEVELS; ++l) s->best[l] = (level_time){INFINITY, 0, -1, 0.0, 0};
+            continue;
+        }
         memset(s, 0, sizeof *s);
         s->g = g;
         s->sc = &sc;
@@ -196,9 +208,13 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         fprintf(stderr, "dcbench: %s %s: %d configurations, %.1f CPU s\n", g->name, est_names[e], s->count,
                 s->spent);
     }
-    printf("level estimator       CPU s   rate    L jitter       rpp   brute/this\n");
+    if (opt->guide_points > 0)
+        printf("decoupled_guided: light guide of %d points, guide shadow rays at %g of the shadow step rate\n",
+               opt->guide_points, (double)opt->guide_rate);
+    printf("level estimator           CPU s   rate    L jitter       rpp   brute/this\n");
     for (int l = 0; l < SWEEP_LEVELS; ++l) {
         for (int e = 0; e < EST_COUNT; ++e) {
+            if (e == EST_GUIDED && opt->guide_points == 0) continue;
             print_level(g, e, &sweeps[e], l, &sweeps[EST_BRUTE].best[l]);
             const level_time *t = &sweeps[e].best[l];
             char metric[64];
@@ -210,12 +226,28 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
                 results_row(res, &key, metric, t->extrapolated);
             }
         }
+        /* The faster of plain and guided decoupled marching (measured beats
+         * extrapolated). */
         const level_time *b = &sweeps[EST_BRUTE].best[l], *d = &sweeps[EST_DECOUPLED].best[l];
+        const level_time *gd = &sweeps[EST_GUIDED].best[l];
+        int used_guide = 0;
+        if (gd->chain >= 0 &&
+            (d->chain < 0 || (gd->extrapolated < d->extrapolated) ||
+             (gd->extrapolated == d->extrapolated && gd->seconds < d->seconds))) {
+            d = gd;
+            used_guide = 1;
+        }
         const double speedup = b->chain >= 0 && d->chain >= 0 ? b->seconds / d->seconds : NAN;
+        if (d->chain >= 0)
+            printf("%4.0f%%  best decoupled: %s (%s%.3g s)%s\n", 100.0 * sweep_levels[l],
+                   used_guide ? "guided" : "plain", d->extrapolated ? "~" : "", d->seconds,
+                   isfinite(speedup) ? "" : ", brute force not reached");
         row_key sk = row_key_empty("equal_error", g->name, "decoupled");
         char metric[64];
         snprintf(metric, sizeof metric, "speedup_%.0fpct", 100 * sweep_levels[l]);
         results_row(res, &sk, metric, speedup);
+        snprintf(metric, sizeof metric, "guided_best_%.0fpct", 100 * sweep_levels[l]);
+        results_row(res, &sk, metric, used_guide);
         const int want = (g->id == 'a' && l <= 1) || (g->id != 'a' && l == 1);
         if (want) {
             snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, 100 * sweep_levels[l]);

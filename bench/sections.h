@@ -15,6 +15,8 @@ typedef struct bench_options {
     int quick;          /* smaller sweeps, for a fast check of the harness */
     int threads;        /* threads used to build references */
     const char *regimes; /* equal-error regimes to run, e.g. "abcd" */
+    int guide_points;    /* K of the guided decoupled sweep; 0 skips that sweep */
+    float guide_rate;    /* its guide step rate (relative to the shadow step rate) */
 } bench_options;
 
 int section_scaling(const bench_options *opt, results *res);

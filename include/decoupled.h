@@ -436,6 +436,20 @@ typedef struct dc_estimate_options {
     uint32_t light_samples;    /* L for the decoupled estimator, [1, 4096], default 1 */
     dc_light_fn light;         /* may be NULL: emission only */
     void *light_user;
+    /* Light-aware distance pdf (decoupled estimator only). After the camera
+     * march, guide_points points are placed at quantiles of the scatter
+     * mass; at each the light callback is called once and a coarse shadow
+     * ray is marched (counted in dc_stats as a shadow ray). The light they
+     * see, interpolated along the ray, multiplies the sigma_s T pdf of the
+     * L distances (floored, so the pdf stays positive wherever sigma_s T is
+     * and the estimate stays unbiased); exact shadow rays are marched only
+     * at those L distances. It pays where the light's shadowing varies
+     * along the camera ray. 0 = off: the sigma_s T pdf alone, bit-identical
+     * to a library without the option. Count, [0, 256], default 0. */
+    uint32_t guide_points;
+    /* Step rate of the guide's shadow rays relative to shadow.step_rate:
+     * a fraction, (0, 1], default 0.25. */
+    float guide_step_rate;
 } dc_estimate_options;
 
 /*! dc_estimate_options_init() : fill *opt with the defaults. Cannot fail. */

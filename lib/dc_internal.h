@@ -34,8 +34,13 @@ enum {
     DC_STREAM_STRATUM = 4,
     DC_STREAM_LIGHT = 5,
     DC_STREAM_SHADOW_SEED = 6,
-    DC_STREAM_TRACKING = 7
+    DC_STREAM_TRACKING = 7,
+    DC_STREAM_GUIDE_LIGHT = 8,
+    DC_STREAM_GUIDE_SHADOW = 9
 };
+
+/* Most points of the light guide (dc_estimate_options.guide_points). */
+#define DC_GUIDE_MAX_POINTS 256
 
 /*==== Affine transforms: 3x4 row-major, p' = M p ===========================*/
 
@@ -162,6 +167,11 @@ struct dc_segments {
     char message[DC_MESSAGE_SIZE];
 
     dc_walk_scratch camera, shadow;
+
+    /* Light guide (light_guide.c): cumulative guided weight of segments
+     * 0..i, grown like cdf. */
+    double *guide_cdf;
+    uint32_t guide_cap;
 };
 
 /* Record a per-ray error on the buffer and pass it to the callback. */
@@ -219,6 +229,15 @@ dc_status dc_shadow_track(const dc_context *ctx, const dc_ray_unit *ray, const d
 dc_status dc_estimate_reference(const dc_context *ctx, const dc_ray_unit *ray,
                                 const dc_estimate_options *opt, dc_segments *seg,
                                 dc_estimate_result *out);
+/* The distance where segment i's scatter mass reaches the fraction v
+ * (clamped to [0, 1)), pdf and weight normalised by total: the part of
+ * dc_segments_sample_distance after the choice of the segment (segments.c). */
+void dc_segments_sample_in(const dc_segments *seg, uint32_t i, double v, double total,
+                           dc_distance_sample *out);
+/* The lit part of the decoupled estimate with the light-aware distance pdf,
+ * added to radiance, for a record already marched (light_guide.c). */
+dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
+                          dc_segments *seg, float radiance[3]);
 /* Light one scattering point at ray parameter t (estimate.c). */
 dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, dc_segments *seg,
                          const dc_ray_unit *ray, float t, float g, const float weight[3],

@@ -18,6 +18,8 @@ void dc_estimate_options_init(dc_estimate_options *opt)
     dc_march_options_init(&opt->march);
     dc_march_options_init(&opt->shadow);
     opt->light_samples = 1;
+    opt->guide_points = 0;
+    opt->guide_step_rate = 0.25f;
 }
 
 /* Light one scattering point: host light sample, volume shadow ray, phase.
@@ -59,6 +61,7 @@ static dc_status estimate_decoupled(const dc_context *ctx, const dc_ray_unit *ra
     dc_segments_emission(seg, out->radiance);
     dc_segments_transmittance(seg, seg->tmax, out->transmittance);
     if (!opt->light || !(dc_segments_scatter_probability(seg) > 0.0f)) return DC_OK;
+    if (opt->guide_points > 0) return dc_light_guided(ctx, ray, opt, seg, out->radiance);
 
     /* L distances stratified over the CDF, each stratum jittered on its own. */
     const uint32_t L = opt->light_samples;
@@ -163,6 +166,12 @@ dc_status dc_estimate(const dc_context *ctx, const dc_ray *ray, const dc_estimat
     if (opt->light_samples < 1 || opt->light_samples > 4096)
         return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_estimate: light_samples %u is outside [1, 4096]",
                                 (unsigned)opt->light_samples);
+    if (opt->guide_points > DC_GUIDE_MAX_POINTS)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_estimate: guide_points %u is outside [0, %u]",
+                                (unsigned)opt->guide_points, (unsigned)DC_GUIDE_MAX_POINTS);
+    if (!(opt->guide_step_rate > 0.0f && opt->guide_step_rate <= 1.0f))
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_estimate: guide_step_rate %g is outside (0, 1]",
+                                (double)opt->guide_step_rate);
     dc_ray_unit r;
     if ((st = dc_ray_normalize(seg, ray, &r)) != DC_OK) return st;
     switch (opt->estimator) {

@@ -31,6 +31,7 @@ void dc_segments_destroy(dc_segments *seg)
     dc_walk_scratch_free(ctx, &seg->shadow);
     dc_free(ctx, seg->seg);
     dc_free(ctx, seg->cdf);
+    dc_free(ctx, seg->guide_cdf);
     dc_free(ctx, seg);
 }
 
@@ -332,6 +333,38 @@ static double invert_segment_cdf(const dc_segment *s, double v, float len)
     return d;
 }
 
+/* The distance inside segment i where its scatter mass reaches the fraction
+ * v (clamped to [0, 1)), with pdf and weight normalised by total. */
+void dc_segments_sample_in(const dc_segments *seg, uint32_t i, double v, double total, dc_distance_sample *out)
+{
+    const dc_segment *s = &seg->seg[i];
+    if (v < 0.0) v = 0.0;
+    if (v >= 1.0) v = 0.99999994;
+
+    /* Inside the segment the density is a mixture over channels,
+     * f(d) = mean_c A_c exp(-sigma_t,c d) with A_c = sigma_s,c T_c(t0); its
+     * CDF is inverted at v so that t is monotone in u. */
+    const float len = s->t1 - s->t0;
+    const double d = invert_segment_cdf(s, v, len);
+    float t = s->t0 + (float)d;
+    if (t >= s->t1) t = s->t1 - (s->t1 - s->t0) * 1e-6f;
+    if (t < s->t0) t = s->t0;
+
+    float T[3];
+    float f = scatter_density(s, t, T);
+    out->t = t;
+    out->pdf = (float)(f / total);
+    out->segment = i;
+    out->g = s->g;
+    for (int c = 0; c < 3; ++c) {
+        out->transmittance[c] = T[c];
+        out->sigma_s[c] = s->sigma_s[c];
+        out->sigma_a[c] = s->sigma_a[c];
+        out->emission[c] = s->emission[c];
+        out->weight[c] = out->pdf > 0.0f ? s->sigma_s[c] * T[c] / out->pdf : 0.0f;
+    }
+}
+
 dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distance_sample *out)
 {
     if (!seg || !out) return DC_ERROR_INVALID_ARGUMENT;
@@ -350,34 +383,9 @@ dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distan
         if (seg->cdf[mid] > target) hi = mid;
         else lo = mid + 1;
     }
-    const dc_segment *s = &seg->seg[lo];
     const double before = lo ? seg->cdf[lo - 1] : 0.0;
     const double mass = seg->cdf[lo] - before;
     double v = mass > 0.0 ? (target - before) / mass : 0.5; /* in [0, 1) */
-    if (v < 0.0) v = 0.0;
-    if (v >= 1.0) v = 0.99999994;
-
-    /* Inside the segment the density is a mixture over channels,
-     * f(d) = mean_c A_c exp(-sigma_t,c d) with A_c = sigma_s,c T_c(t0); its
-     * CDF is inverted at v so that t is monotone in u. */
-    const float len = s->t1 - s->t0;
-    const double d = invert_segment_cdf(s, v, len);
-    float t = s->t0 + (float)d;
-    if (t >= s->t1) t = s->t1 - (s->t1 - s->t0) * 1e-6f;
-    if (t < s->t0) t = s->t0;
-
-    float T[3];
-    float f = scatter_density(s, t, T);
-    out->t = t;
-    out->pdf = (float)(f / total);
-    out->segment = lo;
-    out->g = s->g;
-    for (int c = 0; c < 3; ++c) {
-        out->transmittance[c] = T[c];
-        out->sigma_s[c] = s->sigma_s[c];
-        out->sigma_a[c] = s->sigma_a[c];
-        out->emission[c] = s->emission[c];
-        out->weight[c] = out->pdf > 0.0f ? s->sigma_s[c] * T[c] / out->pdf : 0.0f;
-    }
+    dc_segments_sample_in(seg, lo, v, total, out);
     return DC_OK;
 }

@@ -102,6 +102,7 @@ AT(dc_march_options, max_steps, 16);
 AT(dc_estimate_options, estimator, 4); AT(dc_estimate_options, march, 8); AT(dc_estimate_options, shadow, 28);
 AT(dc_estimate_options, light_samples, 48); AT(dc_estimate_options, light, 56);
 AT(dc_estimate_options, light_user, 64);
+AT(dc_estimate_options, guide_points, 72); AT(dc_estimate_options, guide_step_rate, 76);
 AT(dc_ray, org, 0); AT(dc_ray, dir, 12); AT(dc_ray, tmin, 24); AT(dc_ray, tmax, 28); AT(dc_ray, time, 32);
 AT(dc_ray, seed, 40);
 AT(dc_segment, t0, 0); AT(dc_segment, t1, 4); AT(dc_segment, sigma_s, 8); AT(dc_segment, sigma_a, 20);
@@ -156,6 +157,8 @@ static void test_option_defaults(void **state)
     assert_int_equal(e.light_samples, 1);
     assert_null(e.light);
     assert_null(e.light_user);
+    assert_int_equal(e.guide_points, 0);
+    assert_true(e.guide_step_rate == 0.25f);
     assert_memory_equal(&e.march, &m, sizeof m);
     assert_memory_equal(&e.shadow, &m, sizeof m);
 
