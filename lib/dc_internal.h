@@ -156,6 +156,14 @@ typedef struct dc_walk_scratch {
     dc_batch *batch;   /* aligned to DC_BATCH_ALIGN */
 } dc_walk_scratch;
 
+/* A stretch of one recorded segment on which the light guide is constant. */
+typedef struct dc_guide_piece {
+    double cdf;    /* cumulative guided weight of pieces 0..this */
+    double v0, dv; /* share [v0, v0 + dv) of the segment's scatter mass */
+    double g;      /* the floored guide on it */
+    uint32_t seg;  /* index of the segment */
+} dc_guide_piece;
+
 struct dc_segments {
     const dc_context *ctx;
     dc_segment *seg;
@@ -168,9 +176,9 @@ struct dc_segments {
 
     dc_walk_scratch camera, shadow;
 
-    /* Light guide (light_guide.c): cumulative guided weight of segments
-     * 0..i, grown like cdf. */
-    double *guide_cdf;
+    /* Light guide (light_guide.c): the pieces of the record, grown like
+     * seg and cdf. */
+    struct dc_guide_piece *guide;
     uint32_t guide_cap;
 };
 

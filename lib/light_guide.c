@@ -11,14 +11,18 @@
  *    scatter mass, so they lie where scattering is;
  *  - at each, one host light sample and one shadow ray marched at a coarser
  *    step give f_k = mean_c phase * T_c * Li_c;
- *  - f is interpolated linearly between the points (constant beyond the
- *    first and last), evaluated at the middle of every recorded segment, and
- *    floored at GUIDE_FLOOR times its mass-weighted mean;
- *  - segment i gets the weight w_i = mass_i * max(f_i, floor): the segment is
- *    chosen by the CDF of w, the distance inside it exactly as the plain
- *    sampler does (dc_segments_sample_in), so the pdf is
- *    p(t) = (w_i / W) * density(t) / mass_i and the weight of a sample is
- *    the plain one times W / (total * max(f_i, floor)).
+ *  - the guide g(t) between two consecutive guide points is the larger of
+ *    their f (conservative: a shadow edge between them is never starved on
+ *    its lit side), floored at GUIDE_FLOOR times its mass-weighted mean;
+ *    the record is cut into pieces on which g is constant (segment
+ *    boundaries and the guide points), so that a single homogeneous
+ *    segment can be guided too;
+ *  - piece p, holding the share [v0, v0 + dv) of segment i's scatter mass,
+ *    gets the weight w_p = dv mass_i g_p; a piece is chosen by the CDF of w,
+ *    then v uniform in its share, and the distance is the plain sampler's
+ *    inverse of segment i's CDF at v (dc_segments_sample_in). So the pdf is
+ *    p(t) = g_p density(t) / W and the weight of a sample is the plain one
+ *    times W / (total g_p), exactly, wherever the cuts fall.
  *
  * The floor keeps p(t) > 0 wherever sigma_s T > 0, so the estimate stays
  * unbiased whatever the proxy says (a noisy or wrong proxy only costs
@@ -89,47 +93,98 @@ static dc_status place_and_light(const dc_context *ctx, const dc_ray_unit *ray, 
     return DC_OK;
 }
 
-/* Build seg->guide_cdf: cumulative mass_i * max(f(t_i), floor) over the
- * recorded segments. Returns W, or 0 when the proxy saw no light anywhere
- * (the caller then samples the plain pdf). */
-static double build_guided_cdf(dc_segments *seg, const guide_points *gp)
+/* Scatter mass of segment s from t0 to t0 + d: sum over channels of
+ * sigma_s,c T_c(t0) (1 - exp(-sigma_t,c d)) / sigma_t,c, over 3. */
+static double mass_to(const dc_segment *s, double d)
+{
+    double m = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        const double A = (double)s->sigma_s[c] * exp(-(double)s->tau0[c]);
+        const double k = (double)s->sigma_s[c] + s->sigma_a[c];
+        m += k * d < 1e-12 ? A * d : A * -expm1(-k * d) / k;
+    }
+    return m * (1.0 / 3.0);
+}
+
+/* The guide between guide points j - 1 and j (j = 0: before the first,
+ * j = n: after the last): the larger of the two, so that a shadow edge
+ * between two points is never under-sampled on its lit side. */
+static double guide_between(const guide_points *gp, uint32_t j)
+{
+    if (j == 0) return gp->f[0];
+    if (j >= gp->n) return gp->f[gp->n - 1];
+    return gp->f[j - 1] > gp->f[j] ? gp->f[j - 1] : gp->f[j];
+}
+
+/* Cut the record into pieces on which the guide is constant: segment
+ * boundaries and the guide points. Fills seg->guide with each piece's
+ * segment, share of the segment's scatter mass [v0, v0 + dv), floored
+ * guide and cumulative weight. Returns the piece count and *W, the total
+ * weight (0 when the proxy saw no light anywhere: the caller then samples
+ * the plain pdf). */
+static uint32_t build_pieces(dc_segments *seg, const guide_points *gp, double *W)
 {
     const uint32_t n = seg->count;
-    double *w = seg->guide_cdf;
-    /* First pass: f at each segment's middle, into w; its mass-weighted sum. */
+    dc_guide_piece *pc = seg->guide;
+    uint32_t np = 0, j = 0; /* j: guide points at or before the piece start */
     double before = 0.0, fsum = 0.0;
-    uint32_t j = 0;
     for (uint32_t i = 0; i < n; ++i) {
         const dc_segment *s = &seg->seg[i];
-        const float tm = 0.5f * (s->t0 + s->t1);
-        while (j + 1 < gp->n && gp->t[j + 1] <= tm) ++j;
-        double f;
-        if (tm <= gp->t[0]) f = gp->f[0];
-        else if (j + 1 >= gp->n) f = gp->f[gp->n - 1];
-        else {
-            const double span = (double)gp->t[j + 1] - gp->t[j];
-            const double a = span > 0.0 ? ((double)tm - gp->t[j]) / span : 0.0;
-            f = gp->f[j] + a * ((double)gp->f[j + 1] - gp->f[j]);
+        const double mass = seg->cdf[i] - before;
+        before = seg->cdf[i];
+        if (!(mass > 0.0)) continue;
+        const double len = (double)s->t1 - s->t0;
+        const double full = mass_to(s, len);
+        double v0 = 0.0;
+        while (j < gp->n && gp->t[j] <= s->t0) ++j;
+        for (;;) {
+            const double brk = j < gp->n ? (double)gp->t[j] : INFINITY;
+            double v1 = 1.0;
+            if (brk < s->t1 && full > 0.0) v1 = mass_to(s, brk - s->t0) / full;
+            if (v1 > 1.0) v1 = 1.0;
+            if (v1 > v0) {
+                const double g = guide_between(gp, j);
+                pc[np].seg = i;
+                pc[np].v0 = v0;
+                pc[np].dv = v1 - v0;
+                pc[np].g = g;
+                pc[np].cdf = mass * (v1 - v0); /* the piece's mass, for now */
+                fsum += pc[np].cdf * g;
+                ++np;
+                v0 = v1;
+            }
+            if (!(brk < s->t1)) break;
+            ++j;
         }
-        const double mass = seg->cdf[i] - before;
-        before = seg->cdf[i];
-        w[i] = f;
-        fsum += mass * f;
     }
-    const double total = seg->cdf[n - 1];
-    if (!(fsum > 0.0) || !(total > 0.0)) return 0.0;
+    *W = 0.0;
+    const double total = n ? seg->cdf[n - 1] : 0.0;
+    if (!(fsum > 0.0) || !(total > 0.0)) return np;
     const double floor = GUIDE_FLOOR * fsum / total;
-    /* Second pass: the cumulative weights. */
     double acc = 0.0;
-    before = 0.0;
-    for (uint32_t i = 0; i < n; ++i) {
-        const double mass = seg->cdf[i] - before;
-        before = seg->cdf[i];
-        const double f = w[i] > floor ? w[i] : floor;
-        acc += mass * f;
-        w[i] = acc;
+    for (uint32_t p = 0; p < np; ++p) {
+        if (!(pc[p].g > floor)) pc[p].g = floor;
+        acc += pc[p].cdf * pc[p].g;
+        pc[p].cdf = acc;
     }
-    return acc;
+    *W = acc;
+    return np;
+}
+
+/* A distance of the plain pdf at u (dc_segments_sample_distance without
+ * its argument checks). */
+static void sample_plain(const dc_segments *seg, double total, float u, dc_distance_sample *ds)
+{
+    const double target = u * total;
+    uint32_t lo = 0, hi = seg->count - 1;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (seg->cdf[mid] > target) hi = mid;
+        else lo = mid + 1;
+    }
+    const double before = lo ? seg->cdf[lo - 1] : 0.0;
+    const double mass = seg->cdf[lo] - before;
+    dc_segments_sample_in(seg, lo, mass > 0.0 ? (target - before) / mass : 0.5, total, ds);
 }
 
 dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
@@ -138,10 +193,11 @@ dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const d
     const uint32_t n = seg->count;
     const double total = n ? seg->cdf[n - 1] : 0.0;
     if (!(total > 0.0)) return DC_OK;
-    if (n > seg->guide_cap) {
-        void *p = seg->guide_cdf;
-        dc_status st = dc_grow(ctx, &p, &seg->guide_cap, n, sizeof(double));
-        seg->guide_cdf = (double *)p;
+    const uint32_t need = n + opt->guide_points; /* pieces: segments plus cuts */
+    if (need > seg->guide_cap) {
+        void *p = seg->guide;
+        dc_status st = dc_grow(ctx, &p, &seg->guide_cap, need, sizeof(dc_guide_piece));
+        seg->guide = (dc_guide_piece *)p;
         if (st != DC_OK)
             return dc_segments_fail(seg, st, "dc_estimate: out of memory for the light guide of %u segments",
                                     (unsigned)n);
@@ -149,37 +205,36 @@ dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const d
     guide_points gp;
     dc_status st = place_and_light(ctx, ray, opt, seg, &gp);
     if (st != DC_OK) return st;
-    const double W = gp.n ? build_guided_cdf(seg, &gp) : 0.0;
+    double W = 0.0;
+    const uint32_t np = gp.n ? build_pieces(seg, &gp, &W) : 0;
 
     /* L distances stratified over the guided CDF (or the plain one when the
      * proxy saw no light), each stratum jittered on its own. */
     const uint32_t L = opt->light_samples;
     const float inv_L = 1.0f / (float)L;
-    const double *cdf = W > 0.0 ? seg->guide_cdf : seg->cdf;
-    const double norm = W > 0.0 ? W : total;
+    const dc_guide_piece *pc = seg->guide;
     for (uint32_t k = 0; k < L; ++k) {
         float u = ((float)k + dc_random_uniform(ray->seed, DC_STREAM_STRATUM, k)) * inv_L;
         if (u >= 1.0f) u = 0.99999994f;
-        const double target = u * norm;
-        uint32_t lo = 0, hi = n - 1;
-        while (lo < hi) {
-            uint32_t mid = lo + (hi - lo) / 2;
-            if (cdf[mid] > target) hi = mid;
-            else lo = mid + 1;
-        }
-        const double before = lo ? cdf[lo - 1] : 0.0;
-        const double wi = cdf[lo] - before;
-        if (!(wi > 0.0)) continue;
         dc_distance_sample ds;
-        dc_segments_sample_in(seg, lo, (target - before) / wi, total, &ds);
-        /* Plain weight sigma_s T total / density, times the guide's
-         * correction W mass_i / (total w_i). */
-        double scale = 1.0;
-        if (W > 0.0) {
-            const double mass = seg->cdf[lo] - (lo ? seg->cdf[lo - 1] : 0.0);
-            scale = W * mass / (total * wi);
+        float s = inv_L;
+        if (W > 0.0 && np > 0) {
+            const double target = u * W;
+            uint32_t lo = 0, hi = np - 1;
+            while (lo < hi) {
+                uint32_t mid = lo + (hi - lo) / 2;
+                if (pc[mid].cdf > target) hi = mid;
+                else lo = mid + 1;
+            }
+            const double before = lo ? pc[lo - 1].cdf : 0.0;
+            const double w = pc[lo].cdf - before;
+            const double frac = w > 0.0 ? (target - before) / w : 0.5;
+            dc_segments_sample_in(seg, pc[lo].seg, pc[lo].v0 + frac * pc[lo].dv, total, &ds);
+            /* pdf = g density / W: the plain weight times W / (total g). */
+            s = (float)(W / (total * pc[lo].g)) * inv_L;
+        } else {
+            sample_plain(seg, total, u, &ds);
         }
-        const float s = (float)scale * inv_L;
         float w[3] = {ds.weight[0] * s, ds.weight[1] * s, ds.weight[2] * s};
         st = dc_light_point(ctx, opt, seg, ray, ds.t, ds.g, w, k, 0, radiance);
         if (st != DC_OK) return st;

@@ -31,7 +31,7 @@ void dc_segments_destroy(dc_segments *seg)
     dc_walk_scratch_free(ctx, &seg->shadow);
     dc_free(ctx, seg->seg);
     dc_free(ctx, seg->cdf);
-    dc_free(ctx, seg->guide_cdf);
+    dc_free(ctx, seg->guide);
     dc_free(ctx, seg);
 }
 

@@ -35,6 +35,9 @@
 /* Allowed deterministic differences, relative (see the top of the file). */
 #define FLOAT_ROUNDING 1e-5
 #define MODEL_BIAS 2e-4
+/* Largest variance ratio, guided over plain, allowed on the shadowed case
+ * (measured: 0.04-0.05 at L = 1, 0.12-0.13 at L = 4). */
+#define GUIDED_VARIANCE_RATIO 0.3
 
 /*==== The reference ========================================================*/
 
@@ -139,10 +142,11 @@ typedef struct estimate_stats {
     dct_running radiance[3];
 } estimate_stats;
 
-/* Mean and standard error of n estimates of ray, seeds from seed0. */
-static estimate_stats run_estimator(dc_context *ctx, const dc_ray *ray, dc_estimator estimator,
-                                    uint32_t light_samples, dct_point_light *light, int n,
-                                    uint64_t seed0)
+/* Mean and standard error of n estimates of ray, seeds from seed0, with
+ * guide_points points of light guide (0: the plain distance pdf). */
+static estimate_stats run_guided(dc_context *ctx, const dc_ray *ray, dc_estimator estimator,
+                                 uint32_t light_samples, uint32_t guide_points, dct_point_light *light,
+                                 int n, uint64_t seed0)
 {
     dc_segments *seg = NULL;
     assert_int_equal(dc_segments_create(ctx, &seg), DC_OK);
@@ -154,6 +158,7 @@ static estimate_stats run_estimator(dc_context *ctx, const dc_ray *ray, dc_estim
     opt.shadow.jitter = DC_JITTER_PER_STEP;
     opt.light = light ? dct_point_light_sample : NULL;
     opt.light_user = light;
+    opt.guide_points = guide_points;
     estimate_stats st;
     memset(&st, 0, sizeof st);
     uint64_t rng = seed0;
@@ -167,6 +172,13 @@ static estimate_stats run_estimator(dc_context *ctx, const dc_ray *ray, dc_estim
     }
     dc_segments_destroy(seg);
     return st;
+}
+
+static estimate_stats run_estimator(dc_context *ctx, const dc_ray *ray, dc_estimator estimator,
+                                    uint32_t light_samples, dct_point_light *light, int n,
+                                    uint64_t seed0)
+{
+    return run_guided(ctx, ray, estimator, light_samples, 0, light, n, seed0);
 }
 
 static const char *estimator_name(dc_estimator e)
@@ -378,6 +390,166 @@ static void test_heterogeneous_estimators_agree(void **state)
     dc_context_destroy(ctx);
 }
 
+/*==== Light-aware distance pdf ============================================*/
+
+/* With the light guide on, the decoupled estimator still agrees with the
+ * quadrature: on the slab (side and forward light, three phase functions)
+ * and in the smooth field. */
+static void test_guided_matches_quadrature(void **state)
+{
+    (void)state;
+    dct_point_light lights[2] = {{{0.4f, 2.5f, 0.3f}, {4.0f, 5.0f, 6.0f}},
+                                 {{6.0f, 0.5f, -0.3f}, {20.0f, 30.0f, 40.0f}}};
+    const float gs[3] = {0.0f, 0.6f, -0.5f};
+    dc_ray ray = dct_ray(-3.0f, 0.1f, -0.2f, 1.0f, 0.0f, 0.0f, 0.0f, 10.0f, 0);
+    for (int li = 0; li < 2; ++li) {
+        for (int gi = 0; gi < 3; ++gi) {
+            medium m = slab_medium(gs[gi], NULL);
+            double want[3];
+            reference_radiance(&m, &lights[li], &ray, want);
+            dc_context *ctx = slab_context(gs[gi], NULL);
+            /* One guide point (a constant guide), and several with L = 3. */
+            estimate_stats one = run_guided(ctx, &ray, DC_ESTIMATOR_DECOUPLED, 1, 1, &lights[li], 20000,
+                                            7000 + 10 * li + gi);
+            estimate_stats eight = run_guided(ctx, &ray, DC_ESTIMATOR_DECOUPLED, 3, 8, &lights[li], 20000,
+                                              7100 + 10 * li + gi);
+            char what[96];
+            snprintf(what, sizeof what, "guided K 1, light %d, g %+.1f", li, gs[gi]);
+            assert_agrees(what, &one, want, FLOAT_ROUNDING);
+            snprintf(what, sizeof what, "guided K 8 L 3, light %d, g %+.1f", li, gs[gi]);
+            assert_agrees(what, &eight, want, FLOAT_ROUNDING);
+            dc_context_destroy(ctx);
+        }
+    }
+    dct_point_light light = {{0.3f, 2.2f, 0.4f}, {3.0f, 3.5f, 4.0f}};
+    dc_ray sray = dct_ray(-3.0f, 0.2f, -0.1f, 1.0f, 0.05f, 0.02f, 0.0f, 10.0f, 0);
+    medium m = smooth_medium();
+    double want[3];
+    reference_radiance(&m, &light, &sray, want);
+    dc_context *ctx = smooth_context();
+    estimate_stats st = run_guided(ctx, &sray, DC_ESTIMATOR_DECOUPLED, 2, 16, &light, 20000, 4545);
+    assert_agrees("guided K 16 L 2, smooth field", &st, want, MODEL_BIAS);
+    dc_context_destroy(ctx);
+}
+
+/* Strong shadowing along the camera ray: the ray crosses a homogeneous slab
+ * lit from above, and a dense absorbing block between the light and the
+ * left part of the slab darkens that part by a factor 1e-3 and more. Constant
+ * boxes, so every optical depth has a closed form; the ray integral is
+ * adaptive Simpson (it resolves the shadow's edge). */
+typedef struct box_medium {
+    double lower[3], upper[3];
+    double scatter[3], extinct[3];
+} box_medium;
+
+static const box_medium SHADOW_BOXES[2] = {
+    {{-1.0, -0.5, -0.5}, {1.0, 0.5, 0.5}, {0.6, 0.9, 1.3}, {0.8, 1.0, 1.6}},  /* lit slab */
+    {{-1.3, 0.9, -1.0}, {0.0, 1.4, 1.0}, {0.0, 0.0, 0.0}, {14.0, 15.0, 16.0}}, /* occluder */
+};
+#define SHADOW_G 0.3
+
+typedef struct shadow_integrand {
+    const dct_point_light *light;
+    double o[3], d[3];
+    int c;
+} shadow_integrand;
+
+/* Optical depth of channel c along o + s d, s in [0, len]. */
+static double boxes_depth(const double o[3], const double d[3], double len, int c)
+{
+    double tau = 0.0;
+    for (int b = 0; b < 2; ++b) {
+        double t0, t1;
+        if (!dct_ray_box(o, d, SHADOW_BOXES[b].lower, SHADOW_BOXES[b].upper, &t0, &t1)) continue;
+        t0 = fmax(t0, 0.0);
+        t1 = fmin(t1, len);
+        if (t1 > t0) tau += SHADOW_BOXES[b].extinct[c] * (t1 - t0);
+    }
+    return tau;
+}
+
+static double shadowed_in_scattered(double t, void *user)
+{
+    const shadow_integrand *s = (const shadow_integrand *)user;
+    double P[3], wl[3], r2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        P[k] = s->o[k] + t * s->d[k];
+        wl[k] = s->light->position[k] - P[k];
+        r2 += wl[k] * wl[k];
+    }
+    const box_medium *slab = &SHADOW_BOXES[0];
+    for (int k = 0; k < 3; ++k)
+        if (P[k] < slab->lower[k] || P[k] > slab->upper[k]) return 0.0;
+    const double r = sqrt(r2);
+    for (int k = 0; k < 3; ++k) wl[k] /= r;
+    const double mu = wl[0] * s->d[0] + wl[1] * s->d[1] + wl[2] * s->d[2];
+    return exp(-boxes_depth(s->o, s->d, t, s->c)) * slab->scatter[s->c] * dct_hg(SHADOW_G, mu) *
+           exp(-boxes_depth(P, wl, r, s->c)) * s->light->intensity[s->c] / r2;
+}
+
+static dc_context *shadowed_context(void)
+{
+    dc_context *ctx = dct_context_new(NULL);
+    for (int b = 0; b < 2; ++b) {
+        const box_medium *m = &SHADOW_BOXES[b];
+        float ss[3], sa[3], lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+            ss[k] = (float)m->scatter[k];
+            sa[k] = (float)(m->extinct[k] - m->scatter[k]);
+            lo[k] = (float)m->lower[k];
+            hi[k] = (float)m->upper[k];
+        }
+        dct_homogeneous(ctx, ss, sa, NULL, (float)SHADOW_G, lo, hi);
+    }
+    if (dc_context_commit(ctx) != DC_OK) fail_msg("commit: %s", dc_context_last_error_message(ctx));
+    return ctx;
+}
+
+static void test_guided_under_strong_shadowing(void **state)
+{
+    (void)state;
+    dct_point_light light = {{0.3f, 3.0f, 0.0f}, {20.0f, 25.0f, 30.0f}};
+    dc_ray ray = dct_ray(-3.0f, 0.05f, 0.1f, 1.0f, 0.0f, 0.0f, 0.0f, 10.0f, 0);
+    shadow_integrand si = {&light, {-3.0, 0.05, 0.1}, {1.0, 0.0, 0.0}, 0};
+    double want[3];
+    for (int c = 0; c < 3; ++c) {
+        si.c = c;
+        want[c] = dct_adaptive_simpson(shadowed_in_scattered, &si, 2.0, 4.0, 1e-10, 40);
+        /* The left 30% of the slab (x < -0.4) holds about half of the
+         * camera ray's scatter mass but sends almost no light: the shadowing
+         * is strong. */
+        const double left = dct_adaptive_simpson(shadowed_in_scattered, &si, 2.0, 2.6, 1e-12, 40);
+        const double ext = SHADOW_BOXES[0].extinct[c];
+        const double mass_left = (1.0 - exp(-0.6 * ext)) / (1.0 - exp(-2.0 * ext));
+        print_message("shadowed c%d: x < -0.4 holds %.0f%% of the scatter mass, %.2g%% of the light\n", c,
+                      100.0 * mass_left, 100.0 * left / want[c]);
+        assert_true(mass_left > 0.3 && left < 1e-2 * want[c]);
+    }
+    dc_context *ctx = shadowed_context();
+    const uint32_t Ls[2] = {1, 4};
+    for (int li = 0; li < 2; ++li) {
+        estimate_stats plain = run_guided(ctx, &ray, DC_ESTIMATOR_DECOUPLED, Ls[li], 0, &light, 20000, 900 + li);
+        estimate_stats guided = run_guided(ctx, &ray, DC_ESTIMATOR_DECOUPLED, Ls[li], 8, &light, 20000, 910 + li);
+        char what[96];
+        snprintf(what, sizeof what, "plain, shadowed, L %u", (unsigned)Ls[li]);
+        assert_agrees(what, &plain, want, FLOAT_ROUNDING);
+        snprintf(what, sizeof what, "guided K 8, shadowed, L %u", (unsigned)Ls[li]);
+        assert_agrees(what, &guided, want, FLOAT_ROUNDING);
+        /* Same L, same rays: the guide must cut the variance well below
+         * the plain pdf's (a guide that did nothing would give a ratio
+         * near 1). */
+        for (int c = 0; c < 3; ++c) {
+            const double sp = dct_running_se(&plain.radiance[c]), sg = dct_running_se(&guided.radiance[c]);
+            const double ratio = (sg * sg) / (sp * sp);
+            print_message("shadowed, L %u, c%d: variance guided / plain = %.3f\n", (unsigned)Ls[li], c, ratio);
+            if (!(ratio < GUIDED_VARIANCE_RATIO))
+                fail_msg("L %u channel %d: guided variance is %.3f of the plain one, not below %.2f",
+                         (unsigned)Ls[li], c, ratio, GUIDED_VARIANCE_RATIO);
+        }
+    }
+    dc_context_destroy(ctx);
+}
+
 /* The quadrature itself, on integrals with closed forms. */
 static double sine(double x, void *user)
 {
@@ -414,6 +586,8 @@ int main(void)
         cmocka_unit_test(test_decoupled_with_several_light_samples),
         cmocka_unit_test(test_emission_only),
         cmocka_unit_test(test_heterogeneous_estimators_agree),
+        cmocka_unit_test(test_guided_matches_quadrature),
+        cmocka_unit_test(test_guided_under_strong_shadowing),
     };
     return cmocka_run_group_tests_name("estimators", tests, NULL, NULL);
 }
