@@ -28,6 +28,9 @@ static void usage(FILE *out)
             "  --threads N      threads for building references and sweeping (default 2)\n"
             "  --guide-points K light-guide points of the guided decoupled sweep (default 8;\n"
             "                   0 sweeps the plain sigma_s T pdf only)\n"
+            "  --estimators LIST equal-error sweeps to run, a comma-separated subset of\n"
+            "                   decoupled,decoupled_guided,brute_force,tracking (default all;\n"
+            "                   speed-ups need brute_force)\n"
             "  --guide-rate R   step rate of the guide's shadow rays relative to the shadow\n"
             "                   step rate, (0, 1] (default 0.25)\n"
             "  --quick          smaller sweeps: checks the harness, not the library\n");
@@ -58,6 +61,7 @@ int main(int argc, char **argv)
         {"sections", required_argument, NULL, 's'}, {"regimes", required_argument, NULL, 'g'},
         {"threads", required_argument, NULL, 't'},  {"quick", no_argument, NULL, 'q'},
         {"guide-points", required_argument, NULL, 'k'}, {"guide-rate", required_argument, NULL, 'R'},
+        {"estimators", required_argument, NULL, 'e'},
         {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "h", longs, NULL)) != -1) {
@@ -76,6 +80,7 @@ int main(int argc, char **argv)
             }
             break;
         case 'q': opt.quick = 1; break;
+        case 'e': opt.estimators = optarg; break;
         case 'k':
             opt.guide_points = atoi(optarg);
             if (opt.guide_points < 0 || opt.guide_points > 256) {

@@ -141,6 +141,17 @@ static void print_level(const regime *g, int est, const sweep *s, int l, const l
     printf("\n");
 }
 
+/* Whether --estimators asks for sweep e (no list: every sweep). */
+static int wants_estimator(const bench_options *opt, int e)
+{
+    if (!opt->estimators) return 1;
+    const char *name = est_names[e];
+    const size_t n = strlen(name);
+    for (const char *p = opt->estimators; (p = strstr(p, name)); p += n)
+        if ((p == opt->estimators || p[-1] == ',') && (p[n] == ',' || p[n] == '\0')) return 1;
+    return 0;
+}
+
 static int run_regime(const bench_options *opt, results *res, const regime *g)
 {
     static scene sc;
@@ -179,7 +190,7 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
     static sweep sweeps[EST_COUNT];
     for (int e = 0; e < EST_COUNT; ++e) {
         sweep *s = &sweeps[e];
-        if (e == EST_GUIDED && opt->guide_points == 0) {
+        if ((e == EST_GUIDED && opt->guide_points == 0) || !wants_estimator(opt, e)) {
             memset(s, 0, sizeof *s);
             for (int l = 0; l < SWEEP_LEVELS; ++l) s->best[l] = (level_time){INFINITY, 0, -1, 0.0, 0};
             continue;
@@ -214,7 +225,7 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
     printf("level estimator           CPU s   rate    L jitter       rpp   brute/this\n");
     for (int l = 0; l < SWEEP_LEVELS; ++l) {
         for (int e = 0; e < EST_COUNT; ++e) {
-            if (e == EST_GUIDED && opt->guide_points == 0) continue;
+            if ((e == EST_GUIDED && opt->guide_points == 0) || !wants_estimator(opt, e)) continue;
             print_level(g, e, &sweeps[e], l, &sweeps[EST_BRUTE].best[l]);
             const level_time *t = &sweeps[e].best[l];
             char metric[64];

@@ -17,6 +17,7 @@ typedef struct bench_options {
     const char *regimes; /* equal-error regimes to run, e.g. "abcd" */
     int guide_points;    /* K of the guided decoupled sweep; 0 skips that sweep */
     float guide_rate;    /* its guide step rate (relative to the shadow step rate) */
+    const char *estimators; /* equal-error sweeps to run (comma-separated names); NULL: all */
 } bench_options;
 
 int section_scaling(const bench_options *opt, results *res);

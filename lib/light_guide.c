@@ -9,8 +9,9 @@
  *
  *  - K guide points sit at the midpoint quantiles (k + 1/2) / K of the
  *    scatter mass, so they lie where scattering is;
- *  - at each, one host light sample and one shadow ray marched at a coarser
- *    step give f_k = mean_c phase * T_c * Li_c;
+ *  - at each, a host light sample (the same uniforms for every point of the
+ *    ray) and one shadow ray marched at a coarser step give
+ *    f_k = mean_c phase * T_c * Li_c;
  *  - the guide g(t) between two consecutive guide points is the larger of
  *    their f (conservative: a shadow edge between them is never starved on
  *    its lit side), floored at GUIDE_FLOOR times its mass-weighted mean;
@@ -55,15 +56,19 @@ static dc_status place_and_light(const dc_context *ctx, const dc_ray_unit *ray, 
     coarse.step_rate = opt->shadow.step_rate * opt->guide_step_rate;
     if (!(coarse.step_rate > 0.0f)) coarse.step_rate = 1e-30f;
     const uint64_t seed = ray->seed;
+    /* One light sample for every guide point of the ray: the guide then
+     * follows the shadowing toward one light position along the ray, not
+     * the noise between independent light choices (measured: lower error
+     * than a sample of its own per point). */
+    const float u[3] = {dc_random_uniform(seed, DC_STREAM_GUIDE_LIGHT, 0),
+                        dc_random_uniform(seed, DC_STREAM_GUIDE_LIGHT, 1),
+                        dc_random_uniform(seed, DC_STREAM_GUIDE_LIGHT, 2)};
     gp->n = 0;
     for (uint32_t k = 0; k < K; ++k) {
         dc_distance_sample ds;
         if (dc_segments_sample_distance(seg, ((float)k + 0.5f) / (float)K, &ds) != DC_OK) continue;
         const float P[3] = {ray->org[0] + ds.t * ray->dir[0], ray->org[1] + ds.t * ray->dir[1],
                             ray->org[2] + ds.t * ray->dir[2]};
-        const float u[3] = {dc_random_uniform(seed, DC_STREAM_GUIDE_LIGHT, 3 * k),
-                            dc_random_uniform(seed, DC_STREAM_GUIDE_LIGHT, 3 * k + 1),
-                            dc_random_uniform(seed, DC_STREAM_GUIDE_LIGHT, 3 * k + 2)};
         float f = 0.0f;
         dc_light_sample ls;
         if (opt->light(opt->light_user, P, u, &ls)) {

@@ -44,7 +44,7 @@ static dc_ray ray_i(int i)
 
 /* Everything one ray produces, compared with memcmp. */
 typedef struct ray_result {
-    dc_estimate_result estimate[3]; /* decoupled, brute force, reference */
+    dc_estimate_result estimate[4]; /* brute force, reference, guided decoupled, decoupled */
     float transmittance[3];
     uint32_t count;
     uint64_t record_hash; /* FNV-1a over the recorded segments */
@@ -69,9 +69,11 @@ static int run_ray(const dc_context *ctx, dc_segments *seg, int i, ray_result *o
     eo.light = dct_point_light_sample;
     eo.light_user = &LIGHT;
     eo.light_samples = 2;
-    const dc_estimator est[3] = {DC_ESTIMATOR_BRUTE_FORCE, DC_ESTIMATOR_REFERENCE, DC_ESTIMATOR_DECOUPLED};
-    for (int e = 0; e < 3; ++e) {
+    const dc_estimator est[4] = {DC_ESTIMATOR_BRUTE_FORCE, DC_ESTIMATOR_REFERENCE, DC_ESTIMATOR_DECOUPLED,
+                                 DC_ESTIMATOR_DECOUPLED};
+    for (int e = 0; e < 4; ++e) {
         eo.estimator = est[e];
+        eo.guide_points = e == 2 ? 8 : 0; /* the light guide's proxy rays too */
         if (dc_estimate(ctx, &ray, &eo, seg, &out->estimate[e]) != DC_OK) return 0;
     }
     /* The decoupled estimate ran last and left its record. */
@@ -124,6 +126,42 @@ static void test_same_seed_same_bits(void **state)
     dc_segments_destroy(seg);
     free(a);
     free(b);
+    dc_context_destroy(ctx);
+}
+
+/* With the light guide off (guide_points 0) its other option is not read:
+ * the plain estimator's bits whatever guide_step_rate says; with it on, the
+ * guide changes the answer (it is not silently ignored). */
+static void test_guide_off_is_plain(void **state)
+{
+    (void)state;
+    dc_context *ctx = scene_new();
+    dc_segments *seg = NULL;
+    assert_int_equal(dc_segments_create(ctx, &seg), DC_OK);
+    dc_estimate_options eo;
+    dc_estimate_options_init(&eo);
+    eo.light = dct_point_light_sample;
+    eo.light_user = &LIGHT;
+    eo.light_samples = 3;
+    const float rates[3] = {0.25f, 1.0f, 1e-3f};
+    int differs = 0;
+    for (int i = 0; i < 100; ++i) {
+        dc_ray ray = ray_i(i);
+        dc_estimate_result plain, other, guided;
+        eo.guide_points = 0;
+        eo.guide_step_rate = 0.25f;
+        assert_int_equal(dc_estimate(ctx, &ray, &eo, seg, &plain), DC_OK);
+        for (int r = 0; r < 3; ++r) {
+            eo.guide_step_rate = rates[r];
+            assert_int_equal(dc_estimate(ctx, &ray, &eo, seg, &other), DC_OK);
+            assert_memory_equal(&plain, &other, sizeof plain);
+        }
+        eo.guide_points = 4;
+        assert_int_equal(dc_estimate(ctx, &ray, &eo, seg, &guided), DC_OK);
+        differs += memcmp(&plain.radiance, &guided.radiance, sizeof plain.radiance) != 0;
+    }
+    assert_true(differs > 50);
+    dc_segments_destroy(seg);
     dc_context_destroy(ctx);
 }
 
@@ -204,10 +242,10 @@ static void test_two_threads_match_one(void **state)
     assert_memory_equal(one, t1, N_RAYS * sizeof *one);
     /* Each buffer counted only its own work. */
     assert_int_equal(w[0].stats.rays, w[1].stats.rays);
-    assert_int_equal(w[0].stats.rays, 3 * N_RAYS);
+    assert_int_equal(w[0].stats.rays, 4 * N_RAYS); /* four dc_estimate calls per ray */
     run_threads(ctx, mixed, mixed, 1, w);
     assert_memory_equal(one, mixed, N_RAYS * sizeof *one);
-    assert_int_equal(w[0].stats.rays, 3 * N_RAYS / 2);
+    assert_int_equal(w[0].stats.rays, 4 * N_RAYS / 2);
     free(one);
     free(t0);
     free(t1);
@@ -318,6 +356,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_same_seed_same_bits),
+        cmocka_unit_test(test_guide_off_is_plain),
         cmocka_unit_test(test_buffer_history_does_not_leak),
         cmocka_unit_test(test_two_threads_match_one),
         cmocka_unit_test(test_thread_unsafe_shader_is_serialized),

@@ -477,6 +477,24 @@ static void test_bad_march_options(void **state)
     EXPECT_SEG_FAIL(f->seg, &f->log, dc_estimate(f->ctx, &ray, &eo, f->seg, &res), DC_ERROR_INVALID_ARGUMENT,
                     "light_samples", "4097");
     dc_estimate_options_init(&eo);
+    eo.guide_points = 257;
+    EXPECT_SEG_FAIL(f->seg, &f->log, dc_estimate(f->ctx, &ray, &eo, f->seg, &res), DC_ERROR_INVALID_ARGUMENT,
+                    "guide_points", "257");
+    dc_estimate_options_init(&eo);
+    eo.guide_step_rate = 0.0f;
+    EXPECT_SEG_FAIL(f->seg, &f->log, dc_estimate(f->ctx, &ray, &eo, f->seg, &res), DC_ERROR_INVALID_ARGUMENT,
+                    "guide_step_rate");
+    eo.guide_step_rate = 1.5f;
+    EXPECT_SEG_FAIL(f->seg, &f->log, dc_estimate(f->ctx, &ray, &eo, f->seg, &res), DC_ERROR_INVALID_ARGUMENT,
+                    "guide_step_rate", "1.5");
+    eo.guide_step_rate = NAN;
+    EXPECT_SEG_FAIL(f->seg, &f->log, dc_estimate(f->ctx, &ray, &eo, f->seg, &res), DC_ERROR_INVALID_ARGUMENT,
+                    "guide_step_rate");
+    dc_estimate_options_init(&eo);
+    eo.guide_points = 256;
+    eo.guide_step_rate = 1.0f;
+    assert_int_equal(dc_estimate(f->ctx, &ray, &eo, f->seg, &res), DC_OK); /* the range's ends */
+    dc_estimate_options_init(&eo);
     eo.estimator = (dc_estimator)9;
     EXPECT_SEG_FAIL(f->seg, &f->log, dc_estimate(f->ctx, &ray, &eo, f->seg, &res), DC_ERROR_INVALID_ARGUMENT,
                     "estimator");
