@@ -257,8 +257,10 @@ typedef struct dc_march_options {
     uint32_t struct_size;
     float step_rate;        /* multiplies every shader's samples(); (0, 1e4], default 1 */
     dc_jitter jitter;       /* default DC_JITTER_PER_STEP */
-    float rr_threshold;     /* shadow march: below this max-channel transmittance,
-                               Russian roulette; [0, 1), default 1e-3, 0 = never */
+    float rr_threshold;     /* shadow marches, and the camera ray of the brute-force
+                               estimator: below this max-channel transmittance,
+                               Russian roulette; [0, 1), default 1e-3, 0 = never.
+                               dc_march() records the whole ray regardless. */
     uint32_t max_steps;     /* cap on steps per ray (the rest of the ray is one step
                                per interval); default 1<<20 */
 } dc_march_options;
@@ -423,7 +425,8 @@ typedef int (*dc_light_fn)(void *user, const float P[3], const float u[3], dc_li
 typedef enum dc_estimator {
     DC_ESTIMATOR_DECOUPLED = 0,   /* one march, L distances from the segment pdf */
     DC_ESTIMATOR_BRUTE_FORCE = 1, /* classic marching, a shadow ray at every
-                                     scattering step */
+                                     scattering step; the camera ray ends by
+                                     roulette (march.rr_threshold) */
     DC_ESTIMATOR_REFERENCE = 2    /* unbiased tracking; needs shader majorants */
 } dc_estimator;
 

@@ -34,7 +34,8 @@ enum {
     DC_STREAM_STRATUM = 4,
     DC_STREAM_LIGHT = 5,
     DC_STREAM_SHADOW_SEED = 6,
-    DC_STREAM_TRACKING = 7
+    DC_STREAM_TRACKING = 7,
+    DC_STREAM_CAMERA_ROULETTE = 8
 };
 
 /*==== Affine transforms: 3x4 row-major, p' = M p ===========================*/

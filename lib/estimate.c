@@ -83,10 +83,30 @@ typedef struct brute_state {
     dc_segments *seg;
     const dc_ray_unit *ray;
     double tau[3];
+    double shift;   /* -log of the camera ray's roulette weight */
+    double log_thr; /* -log(opt->march.rr_threshold), or INFINITY */
     float radiance[3];
     uint32_t step;
+    int dead;       /* the camera ray ended by roulette */
     dc_status status;
 } brute_state;
+
+/* Russian roulette on the camera ray, by the shadow-ray rule: once the
+ * largest channel of T (weight included) is below the threshold, survive
+ * with probability T_max / threshold and carry the weight 1/q. Decided per
+ * step, since every scattering step would cast a shadow ray. 1 if killed. */
+static int brute_roulette(brute_state *s)
+{
+    double tmin = s->tau[0] < s->tau[1] ? s->tau[0] : s->tau[1];
+    if (s->tau[2] < tmin) tmin = s->tau[2];
+    tmin += s->shift;
+    if (!(tmin > s->log_thr)) return 0;
+    const double log_q = s->log_thr - tmin; /* < 0 */
+    const float u = dc_random_uniform(s->ray->seed, DC_STREAM_CAMERA_ROULETTE, s->step);
+    if ((double)u >= exp(log_q)) return s->dead = 1;
+    s->shift += log_q;
+    return 0;
+}
 
 /* Classic marching: at each step, emission integrated over the step, and,
  * where the step scatters, one shadow ray from its sample point. The sample
@@ -96,13 +116,14 @@ static int brute_steps(void *user, const dc_batch *b, uint32_t n)
 {
     brute_state *s = (brute_state *)user;
     for (uint32_t i = 0; i < n; ++i, ++s->step) {
+        if (brute_roulette(s)) return 1;
         const float len = b->t1[i] - b->t0[i];
         const float ss[3] = {b->ss[0][i], b->ss[1][i], b->ss[2][i]};
         float w[3], od[3];
         for (int c = 0; c < 3; ++c) {
             const float st = ss[c] + b->sa[c][i];
             od[c] = st * len;
-            const float T0 = (float)exp(-s->tau[c]);
+            const float T0 = (float)exp(-(s->tau[c] + s->shift));
             if (b->le[c][i] != 0.0f) s->radiance[c] += b->le[c][i] * T0 * len * dc_one_minus_exp_over(od[c]);
             w[c] = len * ss[c] * T0 * expf(-st * (b->t[i] - b->t0[i]));
         }
@@ -122,14 +143,16 @@ static int brute_steps(void *user, const dc_batch *b, uint32_t n)
 static dc_status estimate_brute_force(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
                                       dc_segments *seg, dc_estimate_result *out)
 {
-    brute_state s = {ctx, opt, seg, ray, {0, 0, 0}, {0, 0, 0}, 0, DC_OK};
+    brute_state s = {ctx, opt, seg, ray, {0, 0, 0}, 0.0,
+                     opt->march.rr_threshold > 0.0f ? -log((double)opt->march.rr_threshold) : INFINITY,
+                     {0, 0, 0}, 0, 0, DC_OK};
     seg->stats.rays++;
     dc_walk w = {ctx, seg, ray, &opt->march, DC_BATCH, 0, 0, brute_steps, &s, 0.0f};
     dc_status st = dc_walk_ray(&w);
     if (st == DC_OK) st = s.status;
     for (int c = 0; c < 3; ++c) {
         out->radiance[c] = s.radiance[c];
-        out->transmittance[c] = (float)exp(-s.tau[c]);
+        out->transmittance[c] = s.dead ? 0.0f : (float)exp(-(s.tau[c] + s.shift));
     }
     return st;
 }

@@ -144,8 +144,10 @@ static int ray_box(const float o[3], const float d[3], const float lo[3], const 
 }
 
 /* Fill scratch->intervals with the ray's intervals through every volume;
- * returns how many. */
-static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, float rate,
+ * returns how many. Only tracking walks read the majorant, and a shader's
+ * majorant() can cost as much as several eval() points (a brick walk), so
+ * marching walks never call it. */
+static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, float rate, int tracking,
                                dc_walk_scratch *s)
 {
     uint32_t n = 0;
@@ -161,7 +163,7 @@ static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, fl
         dc_volume *locked = v->has_lock ? (dc_volume *)v : NULL;
         if (locked) pthread_mutex_lock(&locked->lock);
         uint32_t samples = v->shader->samples(&a);
-        if (v->shader->majorant && v->shader->majorant(&a, &iv->majorant) != DC_OK) iv->majorant = INFINITY;
+        if (tracking && v->shader->majorant(&a, &iv->majorant) != DC_OK) iv->majorant = INFINITY;
         if (locked) pthread_mutex_unlock(&locked->lock);
         if (samples < 1) samples = 1;
         iv->t0 = t0;
@@ -342,7 +344,7 @@ dc_status dc_walk_ray(dc_walk *w)
                                         "reference estimator: shader '%s' (%s) provides no majorant",
                                         ctx->volumes[i]->shader->name, ctx->volumes[i]->name);
     }
-    uint32_t nint = find_intervals(ctx, ray, opt->step_rate, s);
+    uint32_t nint = find_intervals(ctx, ray, opt->step_rate, w->tracking, s);
     if (nint == 0) return DC_OK;
     for (uint32_t i = 0; i < nint; ++i) {
         s->bounds[2 * i] = s->intervals[i].t0;
