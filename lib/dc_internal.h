@@ -35,8 +35,9 @@ enum {
     DC_STREAM_LIGHT = 5,
     DC_STREAM_SHADOW_SEED = 6,
     DC_STREAM_TRACKING = 7,
-    DC_STREAM_GUIDE_LIGHT = 8,
-    DC_STREAM_GUIDE_SHADOW = 9
+    DC_STREAM_CAMERA_ROULETTE = 8,
+    DC_STREAM_GUIDE_LIGHT = 9,
+    DC_STREAM_GUIDE_SHADOW = 10
 };
 
 /* Most points of the light guide (dc_estimate_options.guide_points). */
