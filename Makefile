@@ -38,10 +38,14 @@ endif
 OPT      ?= -O2 -g
 # The library's per-ray loops are written to vectorise; -O3 lets them.
 LIB_OPT  ?= -O3 -g
+# Nothing in the library traps on floating-point exceptions, so a select
+# between two arithmetic results (one of which may divide by zero) can be
+# computed on both sides in vector lanes. Results do not change.
+LIB_FP   := -fno-trapping-math
 WARN     := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wstrict-prototypes -Wpointer-arith -Wundef
 CSTD     := -std=c99
 DEPFLAGS  = -MMD -MP
-LIB_CFLAGS := $(CSTD) $(WARN) $(LIB_OPT) -fPIC -fvisibility=hidden -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 -Iinclude -Ilib -Iplugins/homogeneous
+LIB_CFLAGS := $(CSTD) $(WARN) $(LIB_OPT) $(LIB_FP) -fPIC -fvisibility=hidden -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 -Iinclude -Ilib -Iplugins/homogeneous
 # Plugins and tools: same warnings, C99 or C++17 where a dependency is C++.
 PLUGIN_CFLAGS   := $(CSTD) $(WARN) $(OPT) -fPIC -fvisibility=hidden -D_XOPEN_SOURCE=700 -Iinclude
 PLUGIN_CXXFLAGS := -std=c++17 -Wall -Wextra -Werror $(OPT) -fPIC -fvisibility=hidden -Iinclude

@@ -34,7 +34,7 @@ BENCH_TEST_DIR := $(BUILD)/obj/bench
 BENCH_TEST_OBJS := $(patsubst bench/%.c,$(BENCH_TEST_DIR)/%.o,$(filter-out bench/dcbench.c,$(BENCH_SRCS)) \
                    bench/test_harness.c)
 
-BENCH_LIB_CFLAGS := $(CSTD) $(WARN) $(BENCH_OPT) -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 \
+BENCH_LIB_CFLAGS := $(CSTD) $(WARN) $(BENCH_OPT) $(LIB_FP) -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 \
                     -Iinclude -I$(BENCH_LIB_DIR) -Iplugins/homogeneous
 BENCH_CFLAGS     := $(CSTD) $(WARN) $(BENCH_OPT) -D_XOPEN_SOURCE=700 -Iinclude -pthread
 

@@ -9,6 +9,7 @@
 #include <stdarg.h>  /* va_list */
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>  /* memcpy in dc_exp_neg */
 
 #include "decoupled.h"
 
@@ -228,11 +229,46 @@ dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, 
 /* Mean of three channels. */
 static inline float dc_avg3(const float v[3]) { return (v[0] + v[1] + v[2]) * (1.0f / 3.0f); }
 
+/* exp(-x) for x >= 0 (0 beyond x = 87, and for NaN), within 1.5 ulp, with
+ * no branches, no libm call and no float-to-int conversion, so that loops
+ * over a batch vectorise: y = -x = k ln2 + r with |r| <= ln2 / 2 (k rounded
+ * by adding 1.5 * 2^23, which also leaves k in the low bits of the sum),
+ * exp(r) by the degree-6 polynomial of Cephes' expf, and 2^k put into the
+ * exponent bits. */
+static inline float dc_exp_neg(float x)
+{
+    const float y = x < 87.0f ? -x : -87.0f; /* NaN takes the second branch */
+    const float shifted = y * 1.44269504f + 12582912.0f;
+    const float k = shifted - 12582912.0f;
+    const float r = (y - k * 0.693359375f) + k * 2.12194440e-4f;
+    float p = 1.9875691500e-4f;
+    p = p * r + 1.3981999507e-3f;
+    p = p * r + 8.3334519073e-3f;
+    p = p * r + 4.1665795894e-2f;
+    p = p * r + 1.6666665459e-1f;
+    p = p * r + 5.0000001201e-1f;
+    p = p * r * r + r + 1.0f;
+    uint32_t bits;
+    memcpy(&bits, &shifted, sizeof bits);
+    bits = (bits - 0x4b400000u + 127u) << 23; /* (k + 127) << 23 */
+    float scale;
+    memcpy(&scale, &bits, sizeof scale);
+    return x < 87.0f ? p * scale : 0.0f;
+}
+
 /* (1 - exp(-x)) / x, stable near 0. */
 float dc_one_minus_exp_over(float x);
 
-/* splitmix64 finaliser: the counter-based hash behind dc_random_uniform. */
-uint64_t dc_hash64(uint64_t x);
+/* The splitmix64 finaliser (Steele, Lea & Flood 2014): a bijective mix
+ * whose outputs pass BigCrush for consecutive inputs. Inline: the walk
+ * hashes once per step. */
+static inline uint64_t dc_hash64(uint64_t x)
+{
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
 
 /* The 24 high bits of a hash as a float in [0, 1), exactly representable. */
 static inline float dc_uniform_from_hash(uint64_t h) { return (float)(h >> 40) * (1.0f / 16777216.0f); }

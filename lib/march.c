@@ -192,20 +192,31 @@ static void sort_floats(float *v, uint32_t n)
 
 /* Clamp NaN, Inf and negative coefficients to zero, g into [-0.999, 0.999]
  * (NaN g to 0); returns how many values were NaN, infinite or negative.
- * A float in [+0, +Inf) has a bit pattern below 0x7f800000 (sign clear,
- * exponent not all ones); -0 is 0x80000000. The scan is one integer compare
- * per value, and only a batch that has a bad value is rewritten. */
-static uint32_t sanitize_array(float *x, uint32_t n)
+ * The common case is a clean batch, so each array is first scanned with
+ * branch-free integer operations that vectorise: a float is negative (or
+ * -0) when its sign bit is set, and Inf or NaN when its exponent is all
+ * ones, which adding one to the exponent carries into the sign bit. Only a
+ * flagged array is counted exactly and rewritten (-0 is flagged but kept). */
+static int array_flagged(const float *x, uint32_t n)
 {
-    uint32_t bad = 0;
+    uint32_t any = 0;
     for (uint32_t i = 0; i < n; ++i) {
         uint32_t bits;
         memcpy(&bits, &x[i], sizeof bits);
-        bad += (uint32_t)(bits >= 0x7f800000u && bits != 0x80000000u);
+        any |= bits | ((bits & 0x7f800000u) + 0x00800000u);
     }
-    if (bad == 0) return 0;
+    return (any & 0x80000000u) != 0;
+}
+
+static uint32_t sanitize_array(float *x, uint32_t n)
+{
+    if (!array_flagged(x, n)) return 0;
+    uint32_t bad = 0;
     for (uint32_t i = 0; i < n; ++i)
-        if (!(x[i] >= 0.0f && x[i] < INFINITY)) x[i] = 0.0f;
+        if (!(x[i] >= 0.0f && x[i] < INFINITY)) { /* NaN fails both */
+            ++bad;
+            x[i] = 0.0f;
+        }
     return bad;
 }
 
@@ -214,6 +225,9 @@ static uint32_t sanitize(float *ss[3], float *sa[3], float *le[3], float *g, uin
     uint32_t bad = 0;
     for (int c = 0; c < 3; ++c)
         bad += sanitize_array(ss[c], n) + sanitize_array(sa[c], n) + sanitize_array(le[c], n);
+    int out_of_range = 0;
+    for (uint32_t i = 0; i < n; ++i) out_of_range |= (g[i] < -0.999f) | (g[i] > 0.999f) | (g[i] != g[i]);
+    if (!out_of_range) return bad;
     for (uint32_t i = 0; i < n; ++i) {
         const float v = g[i];
         const int nan = v != v;
@@ -389,17 +403,17 @@ dc_status dc_walk_ray(dc_walk *w)
 
         for (uint32_t first = 0; first < nsteps; first += cap) {
             uint32_t n = nsteps - first < cap ? nsteps - first : cap;
-            for (uint32_t i = 0; i < n; ++i) {
-                uint32_t j = first + i;
-                /* Both ends from the same formula, so steps tile exactly. */
-                float t0 = (float)(a + dt * j);
-                float t1 = j + 1 == nsteps ? e : (float)(a + dt * (j + 1));
-                float xi = opt->jitter == DC_JITTER_MIDPOINT ? 0.5f
-                         : opt->jitter == DC_JITTER_PER_RAY  ? ray_jitter
-                                                             : dc_uniform_from_hash(dc_hash64(step_key + step_index + i));
-                b->t0[i] = t0;
-                b->t1[i] = t1;
-                b->t[i] = t0 + xi * (t1 - t0);
+            /* Both ends from the same formula, so steps tile exactly. */
+            for (uint32_t i = 0; i < n; ++i) b->t0[i] = (float)(a + dt * (double)(first + i));
+            for (uint32_t i = 0; i + 1 < n; ++i) b->t1[i] = b->t0[i + 1];
+            b->t1[n - 1] = first + n == nsteps ? e : (float)(a + dt * (double)(first + n));
+            if (opt->jitter == DC_JITTER_PER_STEP) {
+                for (uint32_t i = 0; i < n; ++i)
+                    b->t[i] = b->t0[i] + dc_uniform_from_hash(dc_hash64(step_key + step_index + i)) *
+                                             (b->t1[i] - b->t0[i]);
+            } else {
+                const float xi = opt->jitter == DC_JITTER_MIDPOINT ? 0.5f : ray_jitter;
+                for (uint32_t i = 0; i < n; ++i) b->t[i] = b->t0[i] + xi * (b->t1[i] - b->t0[i]);
             }
             step_index += n;
             *points += eval_batch(s, nactive, b, n, ray->time, sanitized);

@@ -65,6 +65,11 @@ typedef struct recorder {
     double T[3];   /* exp(-tau), kept as a running product */
     double mass;
     dc_status status;
+    /* Per-step scratch of one batch, channel by channel: the step's optical
+     * depth od, transmittance exp(-od) and scatter weight
+     * sigma_s len (1 - exp(-od)) / od (its mass is that times T(t0)). */
+    float od[3][DC_BATCH], e[3][DC_BATCH], w[3][DC_BATCH];
+    uint8_t empty[DC_BATCH]; /* no coefficient at all: a gap, not a segment */
 } recorder;
 
 static dc_status reserve(dc_segments *seg, uint32_t need)
@@ -84,6 +89,10 @@ static dc_status reserve(dc_segments *seg, uint32_t need)
     return DC_OK;
 }
 
+/* A step's own exponentials do not depend on what came before it, so they
+ * are computed for the whole batch first, in loops that vectorise (the
+ * exponential is dc_exp_neg, not libm's scalar expf); the running sums that
+ * chain the steps follow in one serial pass. */
 static int record_steps(void *user, const dc_batch *b, uint32_t n)
 {
     recorder *r = (recorder *)user;
@@ -92,53 +101,42 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
         r->status = DC_ERROR_OUT_OF_MEMORY;
         return 1;
     }
+    for (uint32_t i = 0; i < n; ++i) {
+        const float len = b->t1[i] - b->t0[i];
+        float sum = 0.0f;
+        for (int c = 0; c < 3; ++c) {
+            const float ss = b->ss[c][i], od = (ss + b->sa[c][i]) * len, e = dc_exp_neg(od);
+            const int big = od > 1e-3f;
+            const float q = (1.0f - e) / (big ? od : 1.0f); /* both sides, no branch */
+            r->od[c][i] = od;
+            r->e[c][i] = e;
+            r->w[c][i] = ss * len * (big ? q : 1.0f - 0.5f * od);
+            sum += ss + b->sa[c][i] + b->le[c][i];
+        }
+        r->empty[i] = sum == 0.0f;
+    }
     /* Running sums in locals: the stores into the record cannot alias them. */
     double tau[3] = {r->tau[0], r->tau[1], r->tau[2]}, T[3] = {r->T[0], r->T[1], r->T[2]};
     double mass = r->mass;
     uint32_t count = seg->count;
     int emissive = 0;
     for (uint32_t i = 0; i < n; ++i) {
-        const float ss[3] = {b->ss[0][i], b->ss[1][i], b->ss[2][i]};
-        const float sa[3] = {b->sa[0][i], b->sa[1][i], b->sa[2][i]};
-        const float le[3] = {b->le[0][i], b->le[1][i], b->le[2][i]};
-        /* Empty steps are gaps, not segments. */
-        if (ss[0] + ss[1] + ss[2] + sa[0] + sa[1] + sa[2] + le[0] + le[1] + le[2] == 0.0f) continue;
+        if (r->empty[i]) continue;
         dc_segment *s = &seg->seg[count];
-        const float len = b->t1[i] - b->t0[i];
         s->t0 = b->t0[i];
         s->t1 = b->t1[i];
         s->g = b->g[i];
+        double m = 0.0;
         for (int c = 0; c < 3; ++c) {
-            s->sigma_s[c] = ss[c];
-            s->sigma_a[c] = sa[c];
-            s->emission[c] = le[c];
+            s->sigma_s[c] = b->ss[c][i];
+            s->sigma_a[c] = b->sa[c][i];
+            s->emission[c] = b->le[c][i];
             s->tau0[c] = (float)tau[c];
+            m += r->w[c][i] * T[c];
+            tau[c] += r->od[c][i];
+            T[c] *= r->e[c][i];
         }
-        /* Scatter mass, integral of sigma_s T over the step:
-         * sigma_s T(t0) len (1 - e^-od) / od per channel. */
-        const float st0 = ss[0] + sa[0], st1 = ss[1] + sa[1], st2 = ss[2] + sa[2];
-        double m;
-        if (st0 == st1 && st1 == st2) {
-            /* Grey extinction (any albedo), the common case: one exp. */
-            const float od = st0 * len, e = expf(-od);
-            const float frac = len * (od > 1e-3f ? (1.0f - e) / od : 1.0f - 0.5f * od);
-            m = (ss[0] * T[0] + ss[1] * T[1] + ss[2] * T[2]) * frac;
-            for (int c = 0; c < 3; ++c) {
-                tau[c] += od;
-                T[c] *= e;
-            }
-        } else {
-            const float st[3] = {st0, st1, st2};
-            m = 0.0;
-            for (int c = 0; c < 3; ++c) {
-                const float od = st[c] * len, e = expf(-od);
-                const float frac = len * (od > 1e-3f ? (1.0f - e) / od : 1.0f - 0.5f * od);
-                m += ss[c] * T[c] * frac;
-                tau[c] += od;
-                T[c] *= e;
-            }
-        }
-        emissive |= (le[0] + le[1] + le[2]) > 0.0f;
+        emissive |= (s->emission[0] + s->emission[1] + s->emission[2]) > 0.0f;
         mass += m * (1.0 / 3.0);
         seg->cdf[count++] = mass;
     }
@@ -157,7 +155,11 @@ dc_status dc_march_unit(const dc_context *ctx, const dc_ray_unit *r, const dc_ma
     seg->count = 0;
     seg->emissive = 0;
     seg->stats.rays++;
-    recorder rec = {seg, {0, 0, 0}, {1, 1, 1}, 0.0, DC_OK};
+    recorder rec;
+    rec.seg = seg;
+    for (int c = 0; c < 3; ++c) rec.tau[c] = 0.0, rec.T[c] = 1.0;
+    rec.mass = 0.0;
+    rec.status = DC_OK;
     dc_walk w = {ctx, seg, r, opt, DC_BATCH, 0, 0, record_steps, &rec, 0.0f};
     dc_status st = dc_walk_ray(&w);
     if (st == DC_OK && rec.status != DC_OK)

@@ -9,7 +9,7 @@
 #
 # Every target writes build/test-results/<suite>.result for tests/summarize.sh.
 
-CORE_TESTS := abi_layout convergence determinism errors estimators homogeneous sampling
+CORE_TESTS := abi_layout convergence determinism errors estimators homogeneous internals sampling
 
 CORE_TEST_CFLAGS := $(CSTD) $(WARN) $(OPT) -D_POSIX_C_SOURCE=200809L -Iinclude -Itests/support
 CORE_TEST_LIBS   := -lcmocka -lpthread $(LIB_LIBS)
@@ -32,6 +32,9 @@ $(CORE_CMOCKA_STAMP):
 $(CORE_SUPPORT_OBJS) $(CORE_TEST_OBJS): $(BUILD)/obj/tests/%.o: tests/%.c | $(CORE_CMOCKA_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CORE_TEST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+# The internals test reaches the library's private header.
+$(BUILD)/obj/tests/test_internals.o $(BUILD)/asan/obj/tests/test_internals.o: CORE_TEST_CFLAGS += -Ilib
 
 # The layout test pins offsets with _Static_assert, which C99 lacks: it is
 # built as C11 (the headers are meant for both).
