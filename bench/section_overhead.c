@@ -134,12 +134,14 @@ static int measure_allocations(const bench_options *opt, results *res, double *w
     static const struct {
         dc_estimator est;
         int bounces;
+        uint32_t guide_points;
         const char *name;
-    } runs[] = {{DC_ESTIMATOR_DECOUPLED, 0, "decoupled"},
-                {DC_ESTIMATOR_BRUTE_FORCE, 0, "brute_force"},
-                {DC_ESTIMATOR_REFERENCE, 0, "tracking"},
-                {DC_ESTIMATOR_DECOUPLED, 4, "decoupled_paths"},
-                {DC_ESTIMATOR_BRUTE_FORCE, 4, "brute_force_paths"}};
+    } runs[] = {{DC_ESTIMATOR_DECOUPLED, 0, 0, "decoupled"},
+                {DC_ESTIMATOR_DECOUPLED, 0, 8, "decoupled_guided"},
+                {DC_ESTIMATOR_BRUTE_FORCE, 0, 0, "brute_force"},
+                {DC_ESTIMATOR_REFERENCE, 0, 0, "tracking"},
+                {DC_ESTIMATOR_DECOUPLED, 4, 0, "decoupled_paths"},
+                {DC_ESTIMATOR_BRUTE_FORCE, 4, 0, "brute_force_paths"}};
     int bad = 0;
     *worst = 0.0;
     (void)opt;
@@ -149,6 +151,7 @@ static int measure_allocations(const bench_options *opt, results *res, double *w
         rs.estimator = runs[i].est;
         rs.light_samples = 4;
         rs.max_bounces = runs[i].bounces;
+        rs.guide_points = runs[i].guide_points;
         rs.indirect_rate = 0.5f;
         image_clear(&img);
         bad |= render_pass(&r, &rs, 1, 0, 2, &img) != DC_OK; /* warm up */
