@@ -26,7 +26,7 @@ static void usage(FILE *out)
             "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads\n"
             "  --regimes IDS    equal-error regimes to run (default abcd)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
-            "  --guide-points K light-guide points of the guided decoupled sweep (default 8;\n"
+            "  --guide-points K light-guide points of the guided decoupled sweep (default 16;\n"
             "                   0 sweeps the plain sigma_s T pdf only)\n"
             "  --estimators LIST equal-error sweeps to run, a comma-separated subset of\n"
             "                   decoupled,decoupled_guided,brute_force,tracking (default all;\n"
@@ -52,7 +52,7 @@ int main(int argc, char **argv)
     memset(&opt, 0, sizeof opt);
     opt.threads = 2;
     opt.regimes = "abcd";
-    opt.guide_points = 8;
+    opt.guide_points = 16;
     opt.guide_rate = 0.25f;
     const char *sections = NULL;
     static const struct option longs[] = {
