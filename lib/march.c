@@ -192,25 +192,20 @@ static void sort_floats(float *v, uint32_t n)
 
 /* Clamp NaN, Inf and negative coefficients to zero, g into [-0.999, 0.999]
  * (NaN g to 0); returns how many values were NaN, infinite or negative.
- * The common case is a clean batch, so each array is first scanned with
- * branch-free integer operations that vectorise: a float is negative (or
- * -0) when its sign bit is set, and Inf or NaN when its exponent is all
+ * The common case is a clean batch, so all ten arrays are first scanned
+ * together with branch-free operations that vectorise: a float is negative
+ * (or -0) when its sign bit is set, and Inf or NaN when its exponent is all
  * ones, which adding one to the exponent carries into the sign bit. Only a
- * flagged array is counted exactly and rewritten (-0 is flagged but kept). */
-static int array_flagged(const float *x, uint32_t n)
+ * flagged batch is counted exactly and rewritten (-0 is flagged but kept). */
+static inline uint32_t sign_or_special(float v)
 {
-    uint32_t any = 0;
-    for (uint32_t i = 0; i < n; ++i) {
-        uint32_t bits;
-        memcpy(&bits, &x[i], sizeof bits);
-        any |= bits | ((bits & 0x7f800000u) + 0x00800000u);
-    }
-    return (any & 0x80000000u) != 0;
+    uint32_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    return bits | ((bits & 0x7f800000u) + 0x00800000u);
 }
 
 static uint32_t sanitize_array(float *x, uint32_t n)
 {
-    if (!array_flagged(x, n)) return 0;
     uint32_t bad = 0;
     for (uint32_t i = 0; i < n; ++i)
         if (!(x[i] >= 0.0f && x[i] < INFINITY)) { /* NaN fails both */
@@ -222,12 +217,16 @@ static uint32_t sanitize_array(float *x, uint32_t n)
 
 static uint32_t sanitize(float *ss[3], float *sa[3], float *le[3], float *g, uint32_t n)
 {
+    uint32_t any = 0;
+    int g_out = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        for (int c = 0; c < 3; ++c) any |= sign_or_special(ss[c][i]) | sign_or_special(sa[c][i]) | sign_or_special(le[c][i]);
+        g_out |= (g[i] < -0.999f) | (g[i] > 0.999f) | (g[i] != g[i]);
+    }
+    if (!(any & 0x80000000u) && !g_out) return 0;
     uint32_t bad = 0;
     for (int c = 0; c < 3; ++c)
         bad += sanitize_array(ss[c], n) + sanitize_array(sa[c], n) + sanitize_array(le[c], n);
-    int out_of_range = 0;
-    for (uint32_t i = 0; i < n; ++i) out_of_range |= (g[i] < -0.999f) | (g[i] > 0.999f) | (g[i] != g[i]);
-    if (!out_of_range) return bad;
     for (uint32_t i = 0; i < n; ++i) {
         const float v = g[i];
         const int nan = v != v;
@@ -369,7 +368,8 @@ dc_status dc_walk_ray(dc_walk *w)
 
     dc_batch *b = s->batch;
     const uint32_t cap = w->batch;
-    const float ray_jitter = dc_random_uniform(ray->seed, DC_STREAM_RAY_JITTER, 0);
+    const float ray_jitter =
+        opt->jitter == DC_JITTER_PER_RAY ? dc_random_uniform(ray->seed, DC_STREAM_RAY_JITTER, 0) : 0.5f;
     /* dc_random_uniform(seed, stream, i) is hash(key + i) with this key:
      * hoisted out of the step loop. */
     const uint64_t step_key = dc_hash64(ray->seed ^ ((uint64_t)DC_STREAM_STEP_JITTER << 32));

@@ -296,24 +296,26 @@ float dc_segments_pdf(const dc_segments *seg, float t)
  * on the concave, increasing CDF, safeguarded by bisection. */
 static double invert_segment_cdf(const dc_segment *s, double v, float len)
 {
-    double A[3], st[3], total = 0.0;
-    for (int c = 0; c < 3; ++c) {
-        A[c] = (double)s->sigma_s[c] * exp(-(double)s->tau0[c]);
-        st[c] = (double)s->sigma_s[c] + s->sigma_a[c];
-    }
-    /* mass(d) = sum_c A_c d (1 - exp(-st_c d)) / (st_c d) */
-#define SEGMENT_MASS(dd, c) (A[c] * (dd) * (double)dc_one_minus_exp_over((float)(st[c] * (dd))))
+    /* Grey: the same extinction in every channel that scatters (the
+     * segment was chosen for its mass, so some channel does). */
+    double st[3], k = -1.0;
     int grey = 1;
     for (int c = 0; c < 3; ++c) {
-        if (A[c] > 0.0 && st[c] != st[0]) grey = 0;
-        total += SEGMENT_MASS((double)len, c);
+        st[c] = (double)s->sigma_s[c] + s->sigma_a[c];
+        if (!(s->sigma_s[c] > 0.0f)) continue;
+        if (k < 0.0) k = st[c];
+        else if (st[c] != k) grey = 0;
     }
-    if (!(total > 0.0)) return v * len;
-    if (grey) {
-        const double k = st[0];
+    if (grey && k >= 0.0) {
         if (k * len < 1e-6) return v * len;
         return -log1p(v * expm1(-k * len)) / k;
     }
+    double A[3], total = 0.0;
+    for (int c = 0; c < 3; ++c) A[c] = (double)s->sigma_s[c] * exp(-(double)s->tau0[c]);
+    /* mass(d) = sum_c A_c d (1 - exp(-st_c d)) / (st_c d) */
+#define SEGMENT_MASS(dd, c) (A[c] * (dd) * (double)dc_one_minus_exp_over((float)(st[c] * (dd))))
+    for (int c = 0; c < 3; ++c) total += SEGMENT_MASS((double)len, c);
+    if (!(total > 0.0)) return v * len;
     const double target = v * total;
     double lo = 0.0, hi = len, d = v * len;
     for (int it = 0; it < 60; ++it) {
