@@ -446,9 +446,12 @@ typedef struct dc_estimate_options {
      * see, interpolated along the ray, multiplies the sigma_s T pdf of the
      * L distances (floored, so the pdf stays positive wherever sigma_s T is
      * and the estimate stays unbiased); exact shadow rays are marched only
-     * at those L distances. It pays where the light's shadowing varies
-     * along the camera ray. 0 = off: the sigma_s T pdf alone, bit-identical
-     * to a library without the option. Count, [0, 256], default 0. */
+     * at those L distances. It pays where sharp shadowing along the camera
+     * ray dominates the noise and L is small; with area or many lights,
+     * where the light sample's own noise dominates, it costs more than it
+     * saves (docs/PERFORMANCE.md). 0 = off: the sigma_s T pdf alone,
+     * bit-identical to a library without the option. Count, [0, 256],
+     * default 0. */
     uint32_t guide_points;
     /* Step rate of the guide's shadow rays relative to shadow.step_rate:
      * a fraction, (0, 1], default 0.25. */
