@@ -153,10 +153,21 @@ typedef struct dc_walk_scratch {
     dc_batch *batch;   /* aligned to DC_BATCH_ALIGN */
 } dc_walk_scratch;
 
+/* The record, one array per field of dc_segment, so that the march appends
+ * a batch with vector copies and the running sums read contiguous data. All
+ * arrays share one block of DC_RECORD_FIELDS * cap floats. */
+typedef struct dc_record {
+    float *t0, *t1, *g;
+    float *sigma_s[3], *sigma_a[3], *emission[3];
+    float *tau0[3]; /* optical depth from the ray's tmin to t0 */
+} dc_record;
+#define DC_RECORD_FIELDS 15
+
 struct dc_segments {
     const dc_context *ctx;
-    dc_segment *seg;
-    double *cdf; /* cdf[i]: scatter mass of segments 0..i (channel average) */
+    dc_record rec;
+    float *block; /* the storage behind rec */
+    double *cdf;  /* cdf[i]: scatter mass of segments 0..i (channel average) */
     uint32_t count, cap;
     int emissive; /* some segment has emission */
     float tmin, tmax;
@@ -165,6 +176,21 @@ struct dc_segments {
 
     dc_walk_scratch camera, shadow;
 };
+
+/* Segment i of the record, gathered into one struct. */
+static inline void dc_segment_load(const dc_segments *seg, uint32_t i, dc_segment *out)
+{
+    const dc_record *r = &seg->rec;
+    out->t0 = r->t0[i];
+    out->t1 = r->t1[i];
+    out->g = r->g[i];
+    for (int c = 0; c < 3; ++c) {
+        out->sigma_s[c] = r->sigma_s[c][i];
+        out->sigma_a[c] = r->sigma_a[c][i];
+        out->emission[c] = r->emission[c][i];
+        out->tau0[c] = r->tau0[c][i];
+    }
+}
 
 /* Record a per-ray error on the buffer and pass it to the callback. */
 dc_status dc_segments_fail(dc_segments *seg, dc_status status, const char *fmt, ...)

@@ -29,7 +29,7 @@ void dc_segments_destroy(dc_segments *seg)
     const dc_context *ctx = seg->ctx;
     dc_walk_scratch_free(ctx, &seg->camera);
     dc_walk_scratch_free(ctx, &seg->shadow);
-    dc_free(ctx, seg->seg);
+    dc_free(ctx, seg->block);
     dc_free(ctx, seg->cdf);
     dc_free(ctx, seg);
 }
@@ -63,36 +63,119 @@ typedef struct recorder {
     dc_segments *seg;
     double tau[3]; /* optical depth up to the end of the last step */
     double T[3];   /* exp(-tau), kept as a running product */
-    double mass;
+    double mass;   /* scatter mass up to the end of the last step */
     dc_status status;
-    /* Per-step scratch of one batch, channel by channel: the step's optical
-     * depth od, transmittance exp(-od) and scatter weight
-     * sigma_s len (1 - exp(-od)) / od (its mass is that times T(t0)). */
+    /* Scratch for the segments one batch appends, channel by channel: each
+     * one's optical depth od, transmittance e = exp(-od) and scatter weight
+     * w = sigma_s len (1 - e) / od (its mass is w T(t0)). */
     float od[3][DC_BATCH], e[3][DC_BATCH], w[3][DC_BATCH];
-    uint8_t empty[DC_BATCH]; /* no coefficient at all: a gap, not a segment */
+    uint8_t kept[DC_BATCH]; /* the step has a coefficient: empty steps are gaps */
 } recorder;
 
+/* The record's arrays in a fixed order, for code that treats them alike;
+ * the first 12 are the ones a batch provides. */
+static void record_fields(const dc_record *r, float *out[DC_RECORD_FIELDS])
+{
+    out[0] = r->t0;
+    out[1] = r->t1;
+    out[2] = r->g;
+    for (int c = 0; c < 3; ++c) {
+        out[3 + c] = r->sigma_s[c];
+        out[6 + c] = r->sigma_a[c];
+        out[9 + c] = r->emission[c];
+        out[12 + c] = r->tau0[c];
+    }
+}
+
+static void batch_fields(const dc_batch *b, const float *out[12])
+{
+    out[0] = b->t0;
+    out[1] = b->t1;
+    out[2] = b->g;
+    for (int c = 0; c < 3; ++c) {
+        out[3 + c] = b->ss[c];
+        out[6 + c] = b->sa[c];
+        out[9 + c] = b->le[c];
+    }
+}
+
+static void record_bind(dc_record *r, float *block, uint32_t cap)
+{
+    float **f[DC_RECORD_FIELDS] = {&r->t0, &r->t1, &r->g};
+    for (int c = 0; c < 3; ++c) {
+        f[3 + c] = &r->sigma_s[c];
+        f[6 + c] = &r->sigma_a[c];
+        f[9 + c] = &r->emission[c];
+        f[12 + c] = &r->tau0[c];
+    }
+    for (int k = 0; k < DC_RECORD_FIELDS; ++k) *f[k] = block + (size_t)k * cap;
+}
+
+/* Room for need segments: a new block at twice the capacity (at least
+ * DC_BATCH), the recorded ones copied over. */
 static dc_status reserve(dc_segments *seg, uint32_t need)
 {
     if (need <= seg->cap) return DC_OK;
-    uint32_t cap = seg->cap;
-    void *s = seg->seg;
-    dc_status st = dc_grow(seg->ctx, &s, &cap, need, sizeof(dc_segment));
-    if (st != DC_OK) return st;
-    seg->seg = (dc_segment *)s;
-    uint32_t cap2 = seg->cap;
-    void *c = seg->cdf;
-    st = dc_grow(seg->ctx, &c, &cap2, need, sizeof(double));
-    seg->cdf = (double *)c;
-    if (st != DC_OK) return st; /* seg->seg grew; cap stays the smaller one */
+    uint32_t cap = seg->cap ? seg->cap : DC_BATCH;
+    while (cap < need) {
+        if (cap > UINT32_MAX / 2 / DC_RECORD_FIELDS) return DC_ERROR_OUT_OF_MEMORY;
+        cap *= 2;
+    }
+    const dc_context *ctx = seg->ctx;
+    float *block = (float *)dc_alloc(ctx, (size_t)cap * DC_RECORD_FIELDS * sizeof(float));
+    double *cdf = (double *)dc_alloc(ctx, (size_t)cap * sizeof(double));
+    if (!block || !cdf) {
+        dc_free(ctx, block);
+        dc_free(ctx, cdf);
+        return DC_ERROR_OUT_OF_MEMORY;
+    }
+    dc_record rec;
+    record_bind(&rec, block, cap);
+    if (seg->count) {
+        float *from[DC_RECORD_FIELDS], *to[DC_RECORD_FIELDS];
+        record_fields(&seg->rec, from);
+        record_fields(&rec, to);
+        for (int k = 0; k < DC_RECORD_FIELDS; ++k) memcpy(to[k], from[k], seg->count * sizeof(float));
+        memcpy(cdf, seg->cdf, seg->count * sizeof(double));
+    }
+    dc_free(ctx, seg->block);
+    dc_free(ctx, seg->cdf);
+    seg->block = block;
+    seg->cdf = cdf;
+    seg->rec = rec;
     seg->cap = cap;
     return DC_OK;
 }
 
-/* A step's own exponentials do not depend on what came before it, so they
- * are computed for the whole batch first, in loops that vectorise (the
- * exponential is dc_exp_neg, not libm's scalar expf); the running sums that
- * chain the steps follow in one serial pass. */
+/* Append the batch's non-empty steps to the record at index base, field by
+ * field; empty steps come in runs (the space around a cloud), so the copy
+ * goes run by run. Returns how many were appended. */
+static uint32_t append_steps(dc_segments *seg, const dc_batch *b, const uint8_t *kept, uint32_t n,
+                             uint32_t base)
+{
+    float *to[DC_RECORD_FIELDS];
+    const float *from[12];
+    record_fields(&seg->rec, to);
+    batch_fields(b, from);
+    uint32_t k = 0;
+    for (uint32_t i = 0; i < n;) {
+        if (!kept[i]) {
+            ++i;
+            continue;
+        }
+        uint32_t end = i + 1;
+        while (end < n && kept[end]) ++end;
+        for (int f = 0; f < 12; ++f) memcpy(to[f] + base + k, from[f] + i, (end - i) * sizeof(float));
+        k += end - i;
+        i = end;
+    }
+    return k;
+}
+
+/* The steps are first copied into the record (empty ones skipped); each new
+ * segment's own exponentials follow in loops that vectorise (dc_exp_neg,
+ * not libm's scalar expf), and only the running sums that chain the
+ * segments (optical depth, transmittance, scatter mass) take a serial pass. */
 static int record_steps(void *user, const dc_batch *b, uint32_t n)
 {
     recorder *r = (recorder *)user;
@@ -101,51 +184,51 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
         r->status = DC_ERROR_OUT_OF_MEMORY;
         return 1;
     }
-    for (uint32_t i = 0; i < n; ++i) {
-        const float len = b->t1[i] - b->t0[i];
-        float sum = 0.0f;
-        for (int c = 0; c < 3; ++c) {
-            const float ss = b->ss[c][i], od = (ss + b->sa[c][i]) * len, e = dc_exp_neg(od);
-            const int big = od > 1e-3f;
-            const float q = (1.0f - e) / (big ? od : 1.0f); /* both sides, no branch */
-            r->od[c][i] = od;
-            r->e[c][i] = e;
-            r->w[c][i] = ss * len * (big ? q : 1.0f - 0.5f * od);
-            sum += ss + b->sa[c][i] + b->le[c][i];
+    for (uint32_t i = 0; i < n; ++i)
+        r->kept[i] = (b->ss[0][i] + b->ss[1][i] + b->ss[2][i]) + (b->sa[0][i] + b->sa[1][i] + b->sa[2][i]) +
+                         (b->le[0][i] + b->le[1][i] + b->le[2][i]) !=
+                     0.0f;
+    const uint32_t base = seg->count, k = append_steps(seg, b, r->kept, n, base);
+    const dc_record *o = &seg->rec;
+
+    int emissive = 0;
+    for (int c = 0; c < 3; ++c) {
+        const float *restrict t0 = o->t0 + base, *restrict t1 = o->t1 + base;
+        const float *restrict ss = o->sigma_s[c] + base, *restrict sa = o->sigma_a[c] + base;
+        const float *restrict le = o->emission[c] + base;
+        float *restrict od = r->od[c], *restrict ex = r->e[c], *restrict w = r->w[c];
+        for (uint32_t j = 0; j < k; ++j) {
+            const float len = t1[j] - t0[j], x = (ss[j] + sa[j]) * len, e = dc_exp_neg(x);
+            const int big = x > 1e-3f;
+            const float q = (1.0f - e) / (big ? x : 1.0f); /* both sides, no branch */
+            od[j] = x;
+            ex[j] = e;
+            w[j] = ss[j] * len * (big ? q : 1.0f - 0.5f * x);
+            emissive |= le[j] > 0.0f;
         }
-        r->empty[i] = sum == 0.0f;
     }
-    /* Running sums in locals: the stores into the record cannot alias them. */
+
     double tau[3] = {r->tau[0], r->tau[1], r->tau[2]}, T[3] = {r->T[0], r->T[1], r->T[2]};
     double mass = r->mass;
-    uint32_t count = seg->count;
-    int emissive = 0;
-    for (uint32_t i = 0; i < n; ++i) {
-        if (r->empty[i]) continue;
-        dc_segment *s = &seg->seg[count];
-        s->t0 = b->t0[i];
-        s->t1 = b->t1[i];
-        s->g = b->g[i];
+    float *restrict tau0[3] = {o->tau0[0] + base, o->tau0[1] + base, o->tau0[2] + base};
+    double *restrict cdf = seg->cdf + base;
+    for (uint32_t j = 0; j < k; ++j) {
         double m = 0.0;
         for (int c = 0; c < 3; ++c) {
-            s->sigma_s[c] = b->ss[c][i];
-            s->sigma_a[c] = b->sa[c][i];
-            s->emission[c] = b->le[c][i];
-            s->tau0[c] = (float)tau[c];
-            m += r->w[c][i] * T[c];
-            tau[c] += r->od[c][i];
-            T[c] *= r->e[c][i];
+            tau0[c][j] = (float)tau[c];
+            m += r->w[c][j] * T[c];
+            tau[c] += r->od[c][j];
+            T[c] *= r->e[c][j];
         }
-        emissive |= (s->emission[0] + s->emission[1] + s->emission[2]) > 0.0f;
         mass += m * (1.0 / 3.0);
-        seg->cdf[count++] = mass;
+        cdf[j] = mass;
     }
     for (int c = 0; c < 3; ++c) {
         r->tau[c] = tau[c];
         r->T[c] = T[c];
     }
     r->mass = mass;
-    seg->count = count;
+    seg->count = base + k;
     seg->emissive |= emissive;
     return 0;
 }
@@ -206,7 +289,7 @@ uint32_t dc_segments_count(const dc_segments *seg) { return seg ? seg->count : 0
 dc_status dc_segments_get(const dc_segments *seg, uint32_t i, dc_segment *out)
 {
     if (!seg || !out || i >= seg->count) return DC_ERROR_INVALID_ARGUMENT;
-    *out = seg->seg[i];
+    dc_segment_load(seg, i, out);
     return DC_OK;
 }
 
@@ -222,7 +305,7 @@ static int32_t find_segment(const dc_segments *seg, float t)
     int32_t lo = 0, hi = (int32_t)seg->count - 1, ans = -1;
     while (lo <= hi) {
         int32_t mid = lo + (hi - lo) / 2;
-        if (seg->seg[mid].t0 <= t) {
+        if (seg->rec.t0[mid] <= t) {
             ans = mid;
             lo = mid + 1;
         } else {
@@ -238,9 +321,9 @@ void dc_segments_optical_depth(const dc_segments *seg, float t, float out[3])
     if (!seg) return;
     int32_t i = find_segment(seg, t);
     if (i < 0) return;
-    const dc_segment *s = &seg->seg[i];
-    float d = (t < s->t1 ? t : s->t1) - s->t0;
-    for (int c = 0; c < 3; ++c) out[c] = s->tau0[c] + (s->sigma_s[c] + s->sigma_a[c]) * d;
+    const dc_record *r = &seg->rec;
+    const float d = (t < r->t1[i] ? t : r->t1[i]) - r->t0[i];
+    for (int c = 0; c < 3; ++c) out[c] = r->tau0[c][i] + (r->sigma_s[c][i] + r->sigma_a[c][i]) * d;
 }
 
 void dc_segments_transmittance(const dc_segments *seg, float t, float out[3])
@@ -253,7 +336,9 @@ void dc_segments_emission(const dc_segments *seg, float out[3])
 {
     double acc[3] = {0, 0, 0};
     for (uint32_t i = 0; seg && seg->emissive && i < seg->count; ++i) {
-        const dc_segment *s = &seg->seg[i];
+        dc_segment sg;
+        dc_segment_load(seg, i, &sg);
+        const dc_segment *s = &sg;
         float len = s->t1 - s->t0;
         for (int c = 0; c < 3; ++c) {
             if (s->emission[c] == 0.0f) continue;
@@ -285,9 +370,11 @@ float dc_segments_pdf(const dc_segments *seg, float t)
     float total = dc_segments_scatter_probability(seg);
     if (!(total > 0.0f)) return 0.0f;
     int32_t i = find_segment(seg, t);
-    if (i < 0 || t > seg->seg[i].t1) return 0.0f;
+    if (i < 0 || t > seg->rec.t1[i]) return 0.0f;
+    dc_segment s;
+    dc_segment_load(seg, (uint32_t)i, &s);
     float T[3];
-    return scatter_density(&seg->seg[i], t, T) / total;
+    return scatter_density(&s, t, T) / total;
 }
 
 /* Distance d in [0, len) into segment s where its scatter mass reaches the
@@ -354,7 +441,9 @@ dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distan
         if (seg->cdf[mid] > target) hi = mid;
         else lo = mid + 1;
     }
-    const dc_segment *s = &seg->seg[lo];
+    dc_segment sg;
+    dc_segment_load(seg, lo, &sg);
+    const dc_segment *s = &sg;
     const double before = lo ? seg->cdf[lo - 1] : 0.0;
     const double mass = seg->cdf[lo] - before;
     double v = mass > 0.0 ? (target - before) / mass : 0.5; /* in [0, 1) */
