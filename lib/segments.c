@@ -151,12 +151,16 @@ static dc_status reserve(dc_segments *seg, uint32_t need)
  * field; empty steps come in runs (the space around a cloud), so the copy
  * goes run by run. Returns how many were appended. */
 static uint32_t append_steps(dc_segments *seg, const dc_batch *b, const uint8_t *kept, uint32_t n,
-                             uint32_t base)
+                             uint32_t nkept, uint32_t base)
 {
     float *to[DC_RECORD_FIELDS];
     const float *from[12];
     record_fields(&seg->rec, to);
     batch_fields(b, from);
+    if (nkept == n) {
+        for (int f = 0; f < 12; ++f) memcpy(to[f] + base, from[f], n * sizeof(float));
+        return n;
+    }
     uint32_t k = 0;
     for (uint32_t i = 0; i < n;) {
         if (!kept[i]) {
@@ -184,11 +188,16 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
         r->status = DC_ERROR_OUT_OF_MEMORY;
         return 1;
     }
-    for (uint32_t i = 0; i < n; ++i)
-        r->kept[i] = (b->ss[0][i] + b->ss[1][i] + b->ss[2][i]) + (b->sa[0][i] + b->sa[1][i] + b->sa[2][i]) +
-                         (b->le[0][i] + b->le[1][i] + b->le[2][i]) !=
-                     0.0f;
-    const uint32_t base = seg->count, k = append_steps(seg, b, r->kept, n, base);
+    uint8_t *restrict kept = r->kept;
+    uint32_t nkept = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        const float sum = (b->ss[0][i] + b->ss[1][i] + b->ss[2][i]) + (b->sa[0][i] + b->sa[1][i] + b->sa[2][i]) +
+                          (b->le[0][i] + b->le[1][i] + b->le[2][i]);
+        kept[i] = sum != 0.0f;
+        nkept += kept[i];
+    }
+    if (nkept == 0) return 0; /* empty space: nothing to record */
+    const uint32_t base = seg->count, k = append_steps(seg, b, kept, n, nkept, base);
     const dc_record *o = &seg->rec;
 
     int emissive = 0;
