@@ -160,7 +160,9 @@ static uint32_t build_pieces(dc_segments *seg, const guide_points *gp, double *W
     uint32_t np = 0, j = 0; /* j: cuts at or before the piece start */
     double before = 0.0, fsum = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
-        const dc_segment *s = &seg->seg[i];
+        dc_segment sg;
+        dc_segment_load(seg, i, &sg);
+        const dc_segment *s = &sg;
         const double mass = seg->cdf[i] - before;
         before = seg->cdf[i];
         if (!(mass > 0.0)) continue;
