@@ -4,9 +4,9 @@
  * (timed_shader.h) and the time inside eval() is set against the render's
  * CPU time, for a trivial shader (homogeneous) and for the VDB shader.
  * "!eval" is the share outside eval(); "!shader" the share outside every
- * shader callback: samples() and majorant() are called once per interval
- * of every camera and shadow ray (majorant() even where no tracking
- * needs it), and are shown apart.
+ * shader callback: samples() is called once per interval of every camera
+ * and shadow ray, majorant() once per interval of a tracking walk (none
+ * here); both are shown apart.
  * Then the allocations per ray once warm, counted through the context's
  * allocator, for every estimator and for path continuation.
  */
