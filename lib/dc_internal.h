@@ -270,6 +270,9 @@ dc_status dc_estimate_reference(const dc_context *ctx, const dc_ray_unit *ray,
  * dc_segments_sample_distance after the choice of the segment (segments.c). */
 void dc_segments_sample_in(const dc_segments *seg, uint32_t i, double v, double total,
                            dc_distance_sample *out);
+/* dc_segments_sample_distance without its argument checks: total is the
+ * record's scatter mass (> 0), u in [0, 1). */
+void dc_segments_sample_plain(const dc_segments *seg, double total, float u, dc_distance_sample *out);
 /* The lit part of the decoupled estimate with the light-aware distance pdf,
  * added to radiance, for a record already marched (light_guide.c). */
 dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,

@@ -204,22 +204,6 @@ static uint32_t build_pieces(dc_segments *seg, const guide_points *gp, double *W
     return np;
 }
 
-/* A distance of the plain pdf at u (dc_segments_sample_distance without
- * its argument checks). */
-static void sample_plain(const dc_segments *seg, double total, float u, dc_distance_sample *ds)
-{
-    const double target = u * total;
-    uint32_t lo = 0, hi = seg->count - 1;
-    while (lo < hi) {
-        uint32_t mid = lo + (hi - lo) / 2;
-        if (seg->cdf[mid] > target) hi = mid;
-        else lo = mid + 1;
-    }
-    const double before = lo ? seg->cdf[lo - 1] : 0.0;
-    const double mass = seg->cdf[lo] - before;
-    dc_segments_sample_in(seg, lo, mass > 0.0 ? (target - before) / mass : 0.5, total, ds);
-}
-
 dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
                           dc_segments *seg, float radiance[3])
 {
@@ -266,7 +250,7 @@ dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const d
             /* pdf = g density / W: the plain weight times W / (total g). */
             s = (float)(W / (total * pc[lo].g)) * inv_L;
         } else {
-            sample_plain(seg, total, u, &ds);
+            dc_segments_sample_plain(seg, total, u, &ds);
         }
         float w[3] = {ds.weight[0] * s, ds.weight[1] * s, ds.weight[2] * s};
         st = dc_light_point(ctx, opt, seg, ray, ds.t, ds.g, w, k, 0, radiance);

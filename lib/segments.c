@@ -477,6 +477,12 @@ dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distan
     if (!(total > 0.0))
         return dc_segments_fail((dc_segments *)seg, DC_ERROR_INVALID_OPERATION,
                                 "dc_segments_sample_distance: nothing along the ray scatters");
+    dc_segments_sample_plain(seg, total, u, out);
+    return DC_OK;
+}
+
+void dc_segments_sample_plain(const dc_segments *seg, double total, float u, dc_distance_sample *out)
+{
     /* Discrete choice of the segment by its share of the scatter mass. */
     const double target = u * total;
     uint32_t lo = 0, hi = seg->count - 1;
@@ -487,7 +493,6 @@ dc_status dc_segments_sample_distance(const dc_segments *seg, float u, dc_distan
     }
     const double before = lo ? seg->cdf[lo - 1] : 0.0;
     const double mass = seg->cdf[lo] - before;
-    double v = mass > 0.0 ? (target - before) / mass : 0.5; /* in [0, 1) */
+    const double v = mass > 0.0 ? (target - before) / mass : 0.5; /* in [0, 1) */
     dc_segments_sample_in(seg, lo, v, total, out);
-    return DC_OK;
 }

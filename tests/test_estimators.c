@@ -202,6 +202,26 @@ static void assert_agrees(const char *what, const estimate_stats *st, const doub
     if (!ok) fail_msg("%s disagrees with the reference (or its SE is above %g of it)", what, MAX_REL_SE);
 }
 
+/*==== Media ================================================================*/
+
+/* A constant medium (density 1) in the box [lo, hi]; emission may be NULL. */
+static medium constant_medium(const float lo[3], const float hi[3], const float ss[3], const float sa[3],
+                         const float emission[3], float g)
+{
+    medium m;
+    memset(&m, 0, sizeof m);
+    for (int k = 0; k < 3; ++k) {
+        m.lower[k] = lo[k];
+        m.upper[k] = hi[k];
+        m.scatter[k] = ss[k];
+        m.extinct[k] = (double)ss[k] + sa[k];
+        m.emit[k] = emission ? emission[k] : 0.0;
+    }
+    m.density = 1.0;
+    m.g = g;
+    return m;
+}
+
 /*==== Homogeneous slab lit by a point light ================================*/
 
 static const float SLAB_SS[3] = {0.6f, 0.9f, 1.3f};
@@ -210,18 +230,7 @@ static const float SLAB_LO[3] = {-1.0f, -1.5f, -1.5f}, SLAB_HI[3] = {1.0f, 1.5f,
 
 static medium slab_medium(float g, const float emission[3])
 {
-    medium m;
-    memset(&m, 0, sizeof m);
-    for (int k = 0; k < 3; ++k) {
-        m.lower[k] = SLAB_LO[k];
-        m.upper[k] = SLAB_HI[k];
-        m.scatter[k] = SLAB_SS[k];
-        m.extinct[k] = (double)SLAB_SS[k] + SLAB_SA[k];
-        m.emit[k] = emission ? emission[k] : 0.0;
-    }
-    m.density = 1.0;
-    m.g = g;
-    return m;
+    return constant_medium(SLAB_LO, SLAB_HI, SLAB_SS, SLAB_SA, emission, g);
 }
 
 static dc_context *slab_context(float g, const float emission[3])
@@ -271,15 +280,7 @@ static void test_brute_force_roulette_in_dense_slab(void **state)
     (void)state;
     const float ss[3] = {4.8f, 7.2f, 10.4f}, sa[3] = {1.6f, 0.8f, 2.4f};
     const float lo[3] = {-1.0f, -0.3f, -1.5f}, hi[3] = {1.0f, 0.3f, 1.5f};
-    medium m;
-    memset(&m, 0, sizeof m);
-    for (int k = 0; k < 3; ++k) {
-        m.lower[k] = lo[k];
-        m.upper[k] = hi[k];
-        m.scatter[k] = ss[k];
-        m.extinct[k] = (double)ss[k] + sa[k];
-    }
-    m.density = 1.0;
+    const medium m = constant_medium(lo, hi, ss, sa, NULL, 0.0f);
     dct_point_light light = {{0.2f, 2.0f, 0.0f}, {40.0f, 50.0f, 60.0f}};
     dc_ray ray = dct_ray(-3.0f, 0.1f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 10.0f, 0);
     double want[3];
@@ -423,18 +424,10 @@ static dc_context *smooth_context(void)
 
 static medium smooth_medium(void)
 {
-    medium m;
-    memset(&m, 0, sizeof m);
-    for (int k = 0; k < 3; ++k) {
-        m.lower[k] = -1.0;
-        m.upper[k] = 1.0;
-        m.scatter[k] = SM_SCATTER[k];
-        m.extinct[k] = (double)SM_SCATTER[k] + SM_ABSORB[k];
-        m.emit[k] = SM_EMIT[k];
-    }
+    const float lo[3] = {-1.0f, -1.0f, -1.0f}, hi[3] = {1.0f, 1.0f, 1.0f};
+    medium m = constant_medium(lo, hi, SM_SCATTER, SM_ABSORB, SM_EMIT, SM_G);
     m.density = SM_DENSITY;
     m.smooth = 1;
-    m.g = SM_G;
     return m;
 }
 
