@@ -35,7 +35,6 @@ void render_settings_init(render_settings *rs)
     rs->estimator = DC_ESTIMATOR_DECOUPLED;
     rs->step_rate = 1.0f;
     rs->indirect_rate = 1.0f;
-    rs->shadow_factor = 1.0f;
     rs->light_samples = 1;
     rs->jitter = DC_JITTER_PER_STEP;
     rs->guide_points = 0;
@@ -69,10 +68,10 @@ void renderer_destroy(renderer *r)
     }
 }
 
-static void set_rates(dc_estimate_options *eo, float rate, float shadow_factor)
+static void set_rates(dc_estimate_options *eo, float rate)
 {
     eo->march.step_rate = rate;
-    eo->shadow.step_rate = rate * shadow_factor;
+    eo->shadow.step_rate = rate;
 }
 
 dc_status render_sample(const renderer *r, int tid, const render_settings *rs, const dc_ray *camera_ray,
@@ -83,7 +82,7 @@ dc_status render_sample(const renderer *r, int tid, const render_settings *rs, c
     dc_estimate_options eo;
     dc_estimate_options_init(&eo);
     eo.estimator = rs->estimator;
-    set_rates(&eo, rs->step_rate, rs->shadow_factor);
+    set_rates(&eo, rs->step_rate);
     eo.march.jitter = eo.shadow.jitter = rs->jitter;
     eo.light_samples = rs->light_samples;
     eo.guide_points = rs->guide_points;
@@ -133,7 +132,7 @@ dc_status render_sample(const renderer *r, int tid, const render_settings *rs, c
         ray.tmin = 0.0f;
         ray.tmax = INFINITY;
         ray.seed = bench_hash(ray.seed ^ 0x5bd1e995u);
-        set_rates(&eo, rs->indirect_rate, rs->shadow_factor);
+        set_rates(&eo, rs->indirect_rate);
     }
 }
 

@@ -20,7 +20,6 @@ typedef struct render_settings {
     dc_estimator estimator;
     float step_rate;        /* camera rays and their shadow rays */
     float indirect_rate;    /* secondary path segments and their shadow rays */
-    float shadow_factor;    /* shadow step rate / the rate of the ray they leave, (0, 1] */
     uint32_t light_samples; /* L (decoupled) */
     dc_jitter jitter;
     int max_bounces;        /* scattering events after the first; 0 = single scattering */
@@ -30,7 +29,7 @@ typedef struct render_settings {
 } render_settings;
 
 /*! render_settings_init() : decoupled, rate 1, L 1, per-step jitter,
- *  shadow rays at the camera rate, single scattering, random positions in the pixel, no light guide
+ *  single scattering, random positions in the pixel, no light guide
  *  (guide step rate at the library's default). */
 void render_settings_init(render_settings *rs);
 

@@ -17,7 +17,6 @@ typedef struct row_key {
     double N;              /* steps per camera ray (scaling) */
     double L;              /* light samples */
     double step_rate;
-    double shadow_factor;  /* shadow step rate / step_rate */
     const char *jitter;
     double rpp;            /* camera rays per pixel */
 } row_key;

@@ -72,14 +72,8 @@ static int measure_medium(const regime *g, const scene *sc, medium_facts *out)
     return 1;
 }
 
-/* Shadow step rates tried, as fractions of the step rate of the ray a
- * shadow ray leaves: shadow transmittance may need a finer step than the
- * camera march or not, and the two estimators weigh it differently. */
-static const float shadow_factors[] = {1.0f, 0.5f};
-#define SHADOW_FACTOR_COUNT ((int)(sizeof shadow_factors / sizeof shadow_factors[0]))
-
-/* The configurations each estimator tries (the regime's grid, at every
- * shadow factor; --quick keeps its middle at the camera rate). */
+/* The configurations each estimator tries (the regime's grid; --quick
+ * keeps its middle). */
 static void add_chains(const bench_options *opt, const regime *g, int est, sweep *s)
 {
     static const dc_jitter jitters[] = {DC_JITTER_PER_STEP, DC_JITTER_PER_RAY, DC_JITTER_MIDPOINT};
@@ -99,21 +93,18 @@ static void add_chains(const bench_options *opt, const regime *g, int est, sweep
     const float *rates = est == EST_BRUTE ? g->brute_rates : g->dec_rates;
     const int nr = est == EST_BRUTE ? g->brute_rate_count : g->dec_rate_count;
     const int r0 = opt->quick ? nr / 2 : 0, r1 = opt->quick ? r0 + 1 : nr;
-    for (int f = 0; f < (opt->quick ? 1 : SHADOW_FACTOR_COUNT); ++f) {
-        rs.shadow_factor = shadow_factors[f];
-        for (int j = 0; j < (opt->quick ? 2 : 3); ++j) {
-            rs.jitter = jitters[j];
-            for (int r = r0; r < r1; ++r) {
-                rs.step_rate = rates[r];
-                rs.indirect_rate = rs.step_rate * g->indirect_factor;
-                if (est == EST_BRUTE) {
-                    sweep_add(s, &rs, 0);
-                    continue;
-                }
-                for (int l = 0; l < (opt->quick ? 1 : g->L_count); ++l) {
-                    rs.light_samples = g->Ls[opt->quick ? g->L_count / 2 : l];
-                    sweep_add(s, &rs, g->fixed_rpp); /* regime a: L doubles along the chain */
-                }
+    for (int j = 0; j < (opt->quick ? 2 : 3); ++j) {
+        rs.jitter = jitters[j];
+        for (int r = r0; r < r1; ++r) {
+            rs.step_rate = rates[r];
+            rs.indirect_rate = rs.step_rate * g->indirect_factor;
+            if (est == EST_BRUTE) {
+                sweep_add(s, &rs, 0);
+                continue;
+            }
+            for (int l = 0; l < (opt->quick ? 1 : g->L_count); ++l) {
+                rs.light_samples = g->Ls[opt->quick ? g->L_count / 2 : l];
+                sweep_add(s, &rs, g->fixed_rpp); /* regime a: L doubles along the chain */
             }
         }
     }
@@ -124,7 +115,6 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
     row_key k = row_key_empty("equal_error", g->name, est_names[est]);
     if (est != EST_TRACKING) {
         k.step_rate = c->rs.step_rate;
-        k.shadow_factor = c->rs.shadow_factor;
         k.jitter = jitter_name(c->rs.jitter);
     }
     if (est == EST_DECOUPLED || est == EST_GUIDED) k.L = L;
@@ -142,10 +132,9 @@ static void print_level(const regime *g, int est, const sweep *s, int l, const l
     }
     const chain *c = &s->chains[t->chain];
     printf(" %s%8.3g", t->extrapolated ? "~" : " ", t->seconds);
-    if (est == EST_TRACKING) printf(" %6s %6s %4s %-8s", "-", "-", "-", "-");
-    else if (est == EST_DECOUPLED || est == EST_GUIDED)
-        printf(" %6g %6g %4u %-8s", (double)c->rs.step_rate, (double)c->rs.shadow_factor, t->L, jitter_name(c->rs.jitter));
-    else printf(" %6g %6g %4s %-8s", (double)c->rs.step_rate, (double)c->rs.shadow_factor, "-", jitter_name(c->rs.jitter));
+    if (est == EST_TRACKING) printf(" %6s %4s %-8s", "-", "-", "-");
+    else if (est == EST_DECOUPLED || est == EST_GUIDED) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
+    else printf(" %6g %4s %-8s", (double)c->rs.step_rate, "-", jitter_name(c->rs.jitter));
     printf(" %7.0f", g->fixed_rpp ? 1.0 : t->rpp);
     if (est != EST_BRUTE && brute->chain >= 0 && isfinite(brute->seconds))
         printf("   %s%.2fx", brute->extrapolated || t->extrapolated ? "~" : "", brute->seconds / t->seconds);
@@ -233,7 +222,7 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
     if (opt->guide_points > 0)
         printf("decoupled_guided: light guide of %d points, guide shadow rays at %g of the shadow step rate\n",
                opt->guide_points, (double)opt->guide_rate);
-    printf("level estimator           CPU s   rate shadow    L jitter       rpp   brute/this\n");
+    printf("level estimator           CPU s   rate    L jitter       rpp   brute/this\n");
     for (int l = 0; l < SWEEP_LEVELS; ++l) {
         for (int e = 0; e < EST_COUNT; ++e) {
             if ((e == EST_GUIDED && opt->guide_points == 0) || !wants_estimator(opt, e)) continue;
