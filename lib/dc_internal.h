@@ -277,6 +277,14 @@ void dc_segments_sample_plain(const dc_segments *seg, double total, float u, dc_
  * added to radiance, for a record already marched (light_guide.c). */
 dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
                           dc_segments *seg, float radiance[3]);
+/* Light scattered toward the ray origin at ray parameter t, per unit
+ * weight: phase * T_shadow * L_light per channel into out (zero where the
+ * host sample carries no light), from one host light sample at the
+ * uniforms u and one shadow ray (marched with shadow_opt, or ratio-tracked)
+ * seeded with shadow_seed (estimate.c). */
+dc_status dc_scattered_light(const dc_context *ctx, const dc_estimate_options *opt, const dc_march_options *shadow_opt,
+                             dc_segments *seg, const dc_ray_unit *ray, float t, float g, const float u[3],
+                             uint64_t shadow_seed, int tracking, float out[3]);
 /* Light one scattering point at ray parameter t (estimate.c). */
 dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, dc_segments *seg,
                          const dc_ray_unit *ray, float t, float g, const float weight[3],

@@ -22,33 +22,45 @@ void dc_estimate_options_init(dc_estimate_options *opt)
     opt->guide_step_rate = 0.25f;
 }
 
-/* Light one scattering point: host light sample, volume shadow ray, phase.
- * Adds weight * phase * T_shadow * L_light to radiance. */
-dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, dc_segments *seg,
-                         const dc_ray_unit *ray, float t, float g, const float weight[3], uint32_t index,
-                         int tracking, float radiance[3])
+dc_status dc_scattered_light(const dc_context *ctx, const dc_estimate_options *opt, const dc_march_options *shadow_opt,
+                             dc_segments *seg, const dc_ray_unit *ray, float t, float g, const float u[3],
+                             uint64_t shadow_seed, int tracking, float out[3])
 {
-    const uint64_t seed = ray->seed;
+    out[0] = out[1] = out[2] = 0.0f;
     const float P[3] = {ray->org[0] + t * ray->dir[0], ray->org[1] + t * ray->dir[1],
                         ray->org[2] + t * ray->dir[2]};
-    const float u[3] = {dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index),
-                        dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index + 1),
-                        dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index + 2)};
     dc_light_sample ls;
     if (!opt->light(opt->light_user, P, u, &ls)) return DC_OK;
     float Li = ls.radiance[0] + ls.radiance[1] + ls.radiance[2];
     if (!(Li > 0.0f) || !(ls.distance > 0.0f)) return DC_OK;
     dc_ray_unit shadow = {{P[0], P[1], P[2]}, {ls.dir[0], ls.dir[1], ls.dir[2]}, 0.0f, ls.distance, ray->time,
-                          dc_hash64(seed ^ ((uint64_t)DC_STREAM_SHADOW_SEED << 32) ^ index)};
+                          shadow_seed};
     float T[3];
-    dc_status st = tracking ? dc_shadow_track(ctx, &shadow, &opt->shadow, seg, T)
-                            : dc_shadow_march(ctx, &shadow, &opt->shadow, seg, T);
+    dc_status st = tracking ? dc_shadow_track(ctx, &shadow, shadow_opt, seg, T)
+                            : dc_shadow_march(ctx, &shadow, shadow_opt, seg, T);
     if (st != DC_OK) return st;
     /* Light travels along -ls.dir, leaves along -ray->dir. */
     const float cos_theta = ls.dir[0] * ray->dir[0] + ls.dir[1] * ray->dir[1] + ls.dir[2] * ray->dir[2];
     const float phase = dc_phase_hg(g, cos_theta);
-    for (int c = 0; c < 3; ++c) radiance[c] += weight[c] * phase * T[c] * ls.radiance[c];
+    for (int c = 0; c < 3; ++c) out[c] = phase * T[c] * ls.radiance[c];
     return DC_OK;
+}
+
+/* Light one scattering point: adds weight * phase * T_shadow * L_light to
+ * radiance, with the light sample and shadow ray of stream index. */
+dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, dc_segments *seg,
+                         const dc_ray_unit *ray, float t, float g, const float weight[3], uint32_t index,
+                         int tracking, float radiance[3])
+{
+    const uint64_t seed = ray->seed;
+    const float u[3] = {dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index),
+                        dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index + 1),
+                        dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index + 2)};
+    float L[3];
+    dc_status st = dc_scattered_light(ctx, opt, &opt->shadow, seg, ray, t, g, u,
+                                      dc_hash64(seed ^ ((uint64_t)DC_STREAM_SHADOW_SEED << 32) ^ index), tracking, L);
+    for (int c = 0; c < 3; ++c) radiance[c] += weight[c] * L[c];
+    return st;
 }
 
 /*==== Decoupled ============================================================*/

@@ -69,30 +69,12 @@ static dc_status place_and_light(const dc_context *ctx, const dc_ray_unit *ray, 
     for (uint32_t k = 0; k < K; ++k) {
         dc_distance_sample ds;
         if (dc_segments_sample_distance(seg, ((float)k + 0.5f) / (float)K, &ds) != DC_OK) continue;
-        const float P[3] = {ray->org[0] + ds.t * ray->dir[0], ray->org[1] + ds.t * ray->dir[1],
-                            ray->org[2] + ds.t * ray->dir[2]};
-        float f = 0.0f;
-        dc_light_sample ls;
-        if (opt->light(opt->light_user, P, u, &ls)) {
-            const float Li = ls.radiance[0] + ls.radiance[1] + ls.radiance[2];
-            if (Li > 0.0f && ls.distance > 0.0f) {
-                dc_ray_unit shadow = {{P[0], P[1], P[2]},
-                                      {ls.dir[0], ls.dir[1], ls.dir[2]},
-                                      0.0f,
-                                      ls.distance,
-                                      ray->time,
-                                      dc_hash64(seed ^ ((uint64_t)DC_STREAM_GUIDE_SHADOW << 32) ^ k)};
-                float T[3];
-                dc_status st = dc_shadow_march(ctx, &shadow, &coarse, seg, T);
-                if (st != DC_OK) return st;
-                const float cos_theta =
-                    ls.dir[0] * ray->dir[0] + ls.dir[1] * ray->dir[1] + ls.dir[2] * ray->dir[2];
-                const float phase = dc_phase_hg(ds.g, cos_theta);
-                for (int c = 0; c < 3; ++c) f += phase * T[c] * ls.radiance[c];
-                f *= 1.0f / 3.0f;
-                if (!(f >= 0.0f) || !isfinite(f)) f = 0.0f;
-            }
-        }
+        float L[3];
+        dc_status st = dc_scattered_light(ctx, opt, &coarse, seg, ray, ds.t, ds.g, u,
+                                          dc_hash64(seed ^ ((uint64_t)DC_STREAM_GUIDE_SHADOW << 32) ^ k), 0, L);
+        if (st != DC_OK) return st;
+        float f = (L[0] + L[1] + L[2]) * (1.0f / 3.0f);
+        if (!(f >= 0.0f) || !isfinite(f)) f = 0.0f;
         gp->t[gp->n] = ds.t;
         gp->f[gp->n] = f;
         gp->n++;
