@@ -107,19 +107,22 @@ typedef struct exr_image {
     float *rgba;       /* w * h * 4, rows from the top */
 } exr_image;
 
-/* Read R, G, B, A; asserts the file has exactly these four float channels. */
-static void read_exr(const char *path, exr_image *img)
+/* Read R, G, B, A; asserts the file has exactly these four float channels
+ * unless other_channels (then it has them among others). */
+static void read_exr_with(const char *path, exr_image *img, int other_channels)
 {
     exr_context_t f;
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     assert_int_equal(exr_start_read(&f, path, &init), EXR_ERR_SUCCESS);
     const exr_attr_chlist_t *channels;
     assert_int_equal(exr_get_channels(f, 0, &channels), EXR_ERR_SUCCESS);
-    assert_int_equal(channels->num_channels, 4);
-    static const char *const sorted[4] = {"A", "B", "G", "R"};
-    for (int c = 0; c < 4; ++c) {
-        assert_string_equal(channels->entries[c].name.str, sorted[c]);
-        assert_int_equal(channels->entries[c].pixel_type, EXR_PIXEL_FLOAT);
+    if (!other_channels) {
+        assert_int_equal(channels->num_channels, 4);
+        static const char *const sorted[4] = {"A", "B", "G", "R"};
+        for (int c = 0; c < 4; ++c) {
+            assert_string_equal(channels->entries[c].name.str, sorted[c]);
+            assert_int_equal(channels->entries[c].pixel_type, EXR_PIXEL_FLOAT);
+        }
     }
     exr_attr_box2i_t dw, disp;
     assert_int_equal(exr_get_data_window(f, 0, &dw), EXR_ERR_SUCCESS);
@@ -147,8 +150,9 @@ static void read_exr(const char *path, exr_image *img)
         for (int c = 0; c < dec.channel_count; ++c) {
             exr_coding_channel_info_t *ch = &dec.channels[c];
             const char *name = ch->channel_name;
+            const int plain = name[0] && !name[1] && strchr("RGBA", name[0]);
             int k = name[0] == 'R' ? 0 : name[0] == 'G' ? 1 : name[0] == 'B' ? 2 : 3;
-            ch->decode_to_ptr = (uint8_t *)(row + k);
+            ch->decode_to_ptr = plain ? (uint8_t *)(row + k) : NULL;
             ch->user_pixel_stride = 4 * (int32_t)sizeof(float);
             ch->user_line_stride = 4 * (int32_t)sizeof(float) * img->w;
             ch->user_bytes_per_element = (int16_t)sizeof(float);
@@ -162,11 +166,21 @@ static void read_exr(const char *path, exr_image *img)
     exr_finish(&f);
 }
 
+static void read_exr(const char *path, exr_image *img) { read_exr_with(path, img, 0); }
+
 static void read_render(const char *name, exr_image *img)
 {
     char exr[1024];
     snprintf(exr, sizeof exr, "%s/%s.exr", tmp_dir, name);
     read_exr(exr, img);
+}
+
+/* read_render() of a file that may hold more channels (AOVs). */
+static void read_render_any(const char *name, exr_image *img)
+{
+    char exr[1024];
+    snprintf(exr, sizeof exr, "%s/%s.exr", tmp_dir, name);
+    read_exr_with(exr, img, 1);
 }
 
 static const float *pixel(const exr_image *img, int i, int j)
@@ -742,6 +756,303 @@ static void test_furnace_split(void **state)
     }
 }
 
+/* The furnace with the reference estimator: unbiased tracking on the camera
+ * ray and free flight for every continuation (from the camera ray too),
+ * roulette from the second bounce: all orders, exactly 1. */
+static void test_furnace_reference(void **state)
+{
+    (void)state;
+    char json[2048];
+    snprintf(json, sizeof json,
+             "{\"camera\": {\"position\": [0.1, -0.2, 0.05], \"look_at\": [1, 0.3, 0.2], \"fov\": 90},"
+             "\"film\": {\"width\": 48, \"height\": 48, \"seed\": 11, \"samples\": 12},"
+             "\"background\": 1,"
+             "\"integrator\": {\"estimator\": \"reference\", \"max_bounces\": 1024, \"roulette_depth\": 2},"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
+             "  \"sigma_s\": [0.5, 1.0, 2.0], \"sigma_a\": 0, \"g\": 0.5}}]}");
+    render_scene("furnace_reference", json, NULL);
+    exr_image img;
+    read_render("furnace_reference", &img);
+    pixel_stats st;
+    image_stats(&img, &st);
+    free(img.rgba);
+    for (int c = 0; c < 3; ++c) {
+        print_message("reference furnace channel %d: %.5f +- %.5f (exact 1)\n", c, st.mean[c], st.stderr_[c]);
+        assert_true(st.stderr_[c] < 0.01);
+        assert_true(fabs(st.mean[c] - 1.0) < 5.0 * st.stderr_[c] + 2e-4);
+    }
+}
+
+/*==== Motion blur =========================================================*/
+
+/* An absorbing box |x - c(t)| < 1, |y| < 1, 0 < z < 1 (sigma_t 0.7) moving
+ * as c(t) = -0.5 + t ("motion": translations at times 0 and 1) in front of
+ * an emissive plate, seen by an orthographic camera with pixel-centre rays.
+ * The pixel at x sees the box for the part f(x) of [0, 1] when
+ * |x - c(t)| < 1, so a shutter of [0, 1] gives Le (1 - f (1 - e^-0.7)) in
+ * closed form; a shutter closed at time t gives the frame at t exactly. */
+#define MOVING_BOX_SCENE                                                                              \
+    "{\"camera\": {\"type\": \"orthographic\", \"position\": [0, 0, -5], \"look_at\": [0, 0, 0],"          \
+    "  \"width\": 4, \"height\": 4, \"handedness\": \"left\", \"shutter\": [%g, %g]},"                     \
+    "\"film\": {\"width\": %d, \"height\": 8, \"samples\": %d, \"pixel_center\": true, \"seed\": 2},"    \
+    "\"surfaces\": [{\"type\": \"plane\", \"point\": [0, 0, 3], \"normal\": [0, 0, -1],"                \
+    "  \"diffuse\": 0, \"emission\": 1}],"                                                           \
+    "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {\"sigma_a\": 0.7, \"sigma_s\": 0,"       \
+    "  \"lower\": [-1, -1, 0], \"upper\": [1, 1, 1]}, \"motion\": {\"times\": [0, 1],"                 \
+    "  \"transforms\": [{\"translate\": [-0.5, 0, 0]}, {\"translate\": [0.5, 0, 0]}]}}]}"
+
+/* The part of [t0, t1] during which the box covers x. */
+static double covered(double x, double t0, double t1)
+{
+    const double a = fmax(t0, x - 0.5), b = fmin(t1, x + 1.5); /* |x - (-0.5 + t)| < 1 */
+    return b > a ? (b - a) / (t1 - t0) : 0.0;
+}
+
+static void test_motion_blur(void **state)
+{
+    (void)state;
+    enum { W = 40, SPP = 64, FRAMES = 5 };
+    const double absorbed = 1.0 - exp(-0.7);
+    char json[4096];
+    /* Frames at fixed times are exact. */
+    double worst_frame = 0.0;
+    for (int k = 0; k < FRAMES; ++k) {
+        const double t = (k + 0.5) / FRAMES;
+        snprintf(json, sizeof json, MOVING_BOX_SCENE, t, t, W, 1);
+        render_scene("motion_frame", json, NULL);
+        exr_image img;
+        read_render("motion_frame", &img);
+        for (int i = 0; i < W; ++i) {
+            const double x = ortho_x(i, W), c = -0.5 + t;
+            const double want = fabs(x - c) < 1.0 ? exp(-0.7) : 1.0;
+            worst_frame = fmax(worst_frame, fabs(pixel(&img, i, 4)[0] - want));
+        }
+        free(img.rgba);
+    }
+    /* The open shutter: each pixel within 5 standard errors of the closed
+     * form (a binomial over the samples' times), and the row's mean within
+     * 4 of its own. */
+    snprintf(json, sizeof json, MOVING_BOX_SCENE, 0.0, 1.0, W, SPP);
+    render_scene("motion_blur", json, NULL);
+    exr_image img;
+    read_render("motion_blur", &img);
+    double worst_z = 0.0, sum = 0.0, want_sum = 0.0, var_sum = 0.0;
+    int partial = 0;
+    for (int j = 0; j < 8; ++j)
+        for (int i = 0; i < W; ++i) {
+            const double f = fabs(ortho_y(j, 8)) < 1.0 ? covered(ortho_x(i, W), 0.0, 1.0) : 0.0;
+            const double want = 1.0 - f * absorbed, got = pixel(&img, i, j)[0];
+            const double se = absorbed * sqrt(f * (1.0 - f) / SPP);
+            if (se > 0.0) {
+                worst_z = fmax(worst_z, fabs(got - want) / se);
+                ++partial;
+            } else {
+                assert_float_equal(got, want, 1e-5);
+            }
+            sum += got;
+            want_sum += want;
+            var_sum += se * se;
+        }
+    free(img.rgba);
+    const double z_mean = fabs(sum - want_sum) / sqrt(var_sum);
+    print_message("frames at fixed times: worst error %.2g; open shutter: %d blurred pixels, worst %.2f "
+                  "standard errors, image mean %.5f vs %.5f (%.2f SE)\n",
+                  worst_frame, partial, worst_z, sum / (8 * W), want_sum / (8 * W), z_mean);
+    assert_true(worst_frame < 1e-5);
+    assert_true(partial >= 60); /* 4 rows x the columns the edges sweep */
+    assert_true(worst_z < 5.0);
+    assert_true(z_mean < 4.0);
+
+    /* The same motion seen only through the shadow it casts on a white
+     * plate lit along +z (the box hidden from the camera): the surface's
+     * shadow rays carry the sample's time, so the shadow blurs the same way,
+     * E / pi (1 - f (1 - e^-0.7)) with E = pi. */
+    char shadow[4096];
+    snprintf(shadow, sizeof shadow,
+             "{\"camera\": {\"type\": \"orthographic\", \"position\": [0, 0, -5], \"look_at\": [0, 0, 0],"
+             "  \"width\": 4, \"height\": 4, \"handedness\": \"left\", \"shutter\": [0, 1]},"
+             "\"film\": {\"width\": %d, \"height\": 8, \"samples\": %d, \"pixel_center\": true, \"seed\": 3},"
+             "\"lights\": [{\"type\": \"distant\", \"direction\": [0, 0, 1], \"irradiance\": 3.14159265}],"
+             "\"surfaces\": [{\"type\": \"plane\", \"point\": [0, 0, 3], \"normal\": [0, 0, -1], \"diffuse\": 1}],"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {\"sigma_a\": 0.7, \"sigma_s\": 0,"
+             "  \"lower\": [-1, -1, 0], \"upper\": [1, 1, 1]}, \"visibility\": {\"camera\": false},"
+             "  \"motion\": {\"times\": [0, 1], \"transforms\": [{\"translate\": [-0.5, 0, 0]},"
+             "  {\"translate\": [0.5, 0, 0]}]}}]}",
+             W, SPP);
+    render_scene("motion_shadow", shadow, NULL);
+    read_render("motion_shadow", &img);
+    worst_z = 0.0;
+    for (int j = 0; j < 8; ++j)
+        for (int i = 0; i < W; ++i) {
+            const double f = fabs(ortho_y(j, 8)) < 1.0 ? covered(ortho_x(i, W), 0.0, 1.0) : 0.0;
+            const double want = 1.0 - f * absorbed, got = pixel(&img, i, j)[0];
+            const double se = absorbed * sqrt(f * (1.0 - f) / SPP);
+            if (se > 0.0)
+                worst_z = fmax(worst_z, fabs(got - want) / se);
+            else
+                assert_float_equal(got, want, 1e-5);
+        }
+    free(img.rgba);
+    print_message("blurred shadow: worst %.2f standard errors\n", worst_z);
+    assert_true(worst_z < 5.0);
+}
+
+/* Motion whose transforms all equal the static one, and a shutter closed at
+ * 0, render the same bytes as the scene without either. */
+static void test_motion_at_time_zero_is_static(void **state)
+{
+    (void)state;
+    char moving[4096], still[4096];
+    snprintf(moving, sizeof moving,
+             "{\"camera\": {\"position\": [0, 1, 5], \"look_at\": [0, 0.5, 0], \"fov\": 45, \"shutter\": [0, 0]},"
+             "\"film\": {\"width\": 24, \"height\": 16, \"samples\": 2, \"seed\": 4},"
+             "\"integrator\": {\"max_bounces\": 1, \"light_samples\": 2},"
+             "\"lights\": [{\"type\": \"point\", \"position\": [2, 3, 1], \"intensity\": 5}],"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {\"sigma_s\": 1.5, \"sigma_a\": 0.3},"
+             "  \"motion\": {\"times\": [0, 1], \"transforms\": [{\"scale\": 0.6, \"translate\": [0.1, 0.5, 0]},"
+             "  {\"scale\": 0.6, \"translate\": [0.1, 0.5, 0]}]}}]}");
+    snprintf(still, sizeof still,
+             "{\"camera\": {\"position\": [0, 1, 5], \"look_at\": [0, 0.5, 0], \"fov\": 45},"
+             "\"film\": {\"width\": 24, \"height\": 16, \"samples\": 2, \"seed\": 4},"
+             "\"integrator\": {\"max_bounces\": 1, \"light_samples\": 2},"
+             "\"lights\": [{\"type\": \"point\", \"position\": [2, 3, 1], \"intensity\": 5}],"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {\"sigma_s\": 1.5, \"sigma_a\": 0.3},"
+             "  \"transform\": {\"scale\": 0.6, \"translate\": [0.1, 0.5, 0]}}]}");
+    render_scene("motion_static", moving, NULL);
+    render_scene("still", still, NULL);
+    exr_image a, b;
+    read_render("motion_static", &a);
+    read_render("still", &b);
+    assert_int_equal(a.w * a.h, b.w * b.h);
+    assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * (size_t)a.w * (size_t)a.h);
+    free(a.rgba);
+    free(b.rgba);
+}
+
+/*==== AOVs ================================================================*/
+
+/* Read the named float channels of an EXR (any others are skipped) into
+ * out, planar: channel k of pixel i at out[k * w * h + i]. */
+static void read_exr_channels(const char *path, const char *const *names, int n, float *out, int w, int h)
+{
+    exr_context_t f;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    assert_int_equal(exr_start_read(&f, path, &init), EXR_ERR_SUCCESS);
+    exr_attr_box2i_t dw;
+    assert_int_equal(exr_get_data_window(f, 0, &dw), EXR_ERR_SUCCESS);
+    assert_int_equal(dw.max.x - dw.min.x + 1, w);
+    assert_int_equal(dw.max.y - dw.min.y + 1, h);
+    int32_t lines;
+    assert_int_equal(exr_get_scanlines_per_chunk(f, 0, &lines), EXR_ERR_SUCCESS);
+    exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
+    int found = 0;
+    for (int y = dw.min.y; y <= dw.max.y; y += lines) {
+        exr_chunk_info_t chunk;
+        assert_int_equal(exr_read_scanline_chunk_info(f, 0, y, &chunk), EXR_ERR_SUCCESS);
+        const int first = y == dw.min.y;
+        if (first)
+            assert_int_equal(exr_decoding_initialize(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
+        else
+            assert_int_equal(exr_decoding_update(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
+        found = 0;
+        for (int c = 0; c < dec.channel_count; ++c) {
+            exr_coding_channel_info_t *ch = &dec.channels[c];
+            ch->decode_to_ptr = NULL;
+            for (int k = 0; k < n; ++k)
+                if (!strcmp(ch->channel_name, names[k])) {
+                    ch->decode_to_ptr =
+                        (uint8_t *)(out + (size_t)k * w * h + (size_t)(chunk.start_y - dw.min.y) * (size_t)w);
+                    ++found;
+                }
+            ch->user_pixel_stride = (int32_t)sizeof(float);
+            ch->user_line_stride = (int32_t)sizeof(float) * w;
+            ch->user_bytes_per_element = (int16_t)sizeof(float);
+            ch->user_data_type = EXR_PIXEL_FLOAT;
+        }
+        if (first) assert_int_equal(exr_decoding_choose_default_routines(f, 0, &dec), EXR_ERR_SUCCESS);
+        assert_int_equal(exr_decoding_run(f, 0, &dec), EXR_ERR_SUCCESS);
+    }
+    assert_int_equal(found, n); /* every name is a channel of the file */
+    exr_decoding_destroy(f, &dec);
+    exr_finish(&f);
+}
+
+/* film.aovs: an emissive, scattering box in front of a lit plane, two lights
+ * in groups 0 and 1, two bounces. In every pixel the layers sum to the
+ * beauty (emission + direct + indirect + behind) and the light groups to
+ * direct; each term is present; depth.Z is where the camera ray enters the
+ * box (5, the box's front seen from z = -5) and depth_mean.Z is the closed
+ * form of the sigma_s T-weighted mean distance in a homogeneous slab of
+ * sigma_t 1.5 and depth 1 (5.37947); rays missing the box have depth Inf. */
+static void test_aovs_sum_to_the_beauty(void **state)
+{
+    (void)state;
+    enum { W = 24, H = 16, N = 20 };
+    char json[4096];
+    snprintf(json, sizeof json,
+             "{" ORTHO_CAMERA("left")
+             "\"film\": {\"width\": %d, \"height\": %d, \"samples\": 4, \"aovs\": true, \"pixel_center\": true},"
+             "\"integrator\": {\"max_bounces\": 2, \"light_samples\": 2},"
+             "\"lights\": [{\"type\": \"point\", \"position\": [-1, 2, -1], \"intensity\": 4},"
+             "  {\"type\": \"distant\", \"direction\": [0.3, -1, 0.2], \"irradiance\": 2, \"group\": 1}],"
+             "\"surfaces\": [{\"type\": \"plane\", \"point\": [0, 0, 3], \"normal\": [0, 0, -1], \"diffuse\": 0.5}],"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
+             "  \"sigma_s\": 1, \"sigma_a\": 0.5, \"emission\": [0.3, 0.2, 0.1],"
+             "  \"lower\": [-1, -1, 0], \"upper\": [1, 1, 1]}}]}",
+             W, H);
+    render_scene("aovs", json, NULL);
+    exr_image img;
+    read_render_any("aovs", &img);
+    static const char *const names[N] = {"emission.R", "emission.G", "emission.B", "direct.R", "direct.G",
+                                         "direct.B", "indirect.R", "indirect.G", "indirect.B", "behind.R",
+                                         "behind.G", "behind.B", "lightgroup0.R", "lightgroup0.G",
+                                         "lightgroup0.B", "lightgroup1.R", "lightgroup1.G", "lightgroup1.B",
+                                         "depth.Z", "depth_mean.Z"};
+    float *layer = malloc(sizeof(float) * N * W * H);
+    assert_non_null(layer);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/aovs.exr", tmp_dir);
+    read_exr_channels(path, names, N, layer, W, H);
+#define AOV(k, i) layer[(size_t)(k) * W * H + (size_t)(i)]
+    double worst_sum = 0.0, worst_groups = 0.0, totals[6] = {0}, worst_depth = 0.0;
+    int in_box = 0, missed = 0;
+    const double st = 1.5, mean = 5.0 + 1.0 / st - exp(-st) / (1.0 - exp(-st));
+    for (int i = 0; i < W * H; ++i) {
+        for (int c = 0; c < 3; ++c) {
+            const double beauty = img.rgba[4 * i + c];
+            const double sum = AOV(c, i) + AOV(3 + c, i) + AOV(6 + c, i) + AOV(9 + c, i);
+            worst_sum = fmax(worst_sum, fabs(sum - beauty) / (1e-3 + beauty));
+            worst_groups = fmax(worst_groups, fabs(AOV(12 + c, i) + AOV(15 + c, i) - AOV(3 + c, i)) /
+                                                  (1e-3 + AOV(3 + c, i)));
+            for (int k = 0; k < 6; ++k) totals[k] += AOV(3 * k + c, i);
+        }
+        const int px = i % W, py = i / W;
+        const double x = ortho_x(px, W), y = ortho_y(py, H);
+        if (fabs(x) < 0.95 && fabs(y) < 0.95) {
+            ++in_box;
+            worst_depth = fmax(worst_depth, fabs(AOV(18, i) - 5.0));
+            worst_depth = fmax(worst_depth, fabs(AOV(19, i) - mean));
+        } else if (fabs(x) > 1.05 || fabs(y) > 1.05) {
+            ++missed;
+            assert_true(isinf(AOV(18, i)) && isinf(AOV(19, i)));
+        }
+    }
+    print_message("layers vs beauty: worst relative difference %.2g; groups vs direct %.2g\n", worst_sum,
+                  worst_groups);
+    print_message("totals: emission %.3f direct %.3f indirect %.3f behind %.3f group0 %.3f group1 %.3f\n",
+                  totals[0], totals[1], totals[2], totals[3], totals[4], totals[5]);
+    print_message("%d pixels in the box: worst depth error %.2g (depth_mean %.5f exact); %d miss it\n", in_box,
+                  worst_depth, mean, missed);
+    assert_true(worst_sum < 1e-5);
+    assert_true(worst_groups < 1e-5);
+    for (int k = 0; k < 6; ++k) assert_true(totals[k] > 0.0);
+    assert_true(in_box > 50 && missed > 50);
+    assert_true(worst_depth < 1e-3);
+#undef AOV
+    free(layer);
+    free(img.rgba);
+}
+
 /*==== Determinism, crops, files ===========================================*/
 
 static unsigned char *read_all(const char *path, size_t *size)
@@ -887,6 +1198,10 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_furnace),
         cmocka_unit_test(test_furnace_free_flight),
         cmocka_unit_test(test_furnace_split),
+        cmocka_unit_test(test_furnace_reference),
+        cmocka_unit_test(test_aovs_sum_to_the_beauty),
+        cmocka_unit_test(test_motion_blur),
+        cmocka_unit_test(test_motion_at_time_zero_is_static),
         cmocka_unit_test(test_threads_give_identical_bytes),
         cmocka_unit_test(test_crop_is_part_of_the_frame),
         cmocka_unit_test(test_png_preview),

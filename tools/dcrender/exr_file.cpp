@@ -21,6 +21,8 @@ int image_write_exr(const char *path, const image_rgba *img, char *err, size_t e
         header.compression() = Imf::ZIP_COMPRESSION;
         static const char *const names[4] = {"R", "G", "B", "A"};
         for (const char *name : names) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+        for (int e = 0; e < img->extra_count; ++e)
+            header.channels().insert(img->extra[e].name, Imf::Channel(Imf::FLOAT));
 
         // The frame buffer is addressed in frame coordinates: the slice base
         // points at where pixel (0, 0) of the frame would be.
@@ -34,6 +36,15 @@ int image_write_exr(const char *path, const image_rgba *img, char *err, size_t e
             frame.insert(names[c], Imf::Slice(Imf::FLOAT,
                                               const_cast<char *>(origin) + c * sizeof(float),
                                               xstride, ystride));
+        for (int e = 0; e < img->extra_count; ++e) {
+            const image_channel &ch = img->extra[e];
+            const size_t xs = static_cast<size_t>(ch.stride) * sizeof(float);
+            const size_t ys = xs * static_cast<size_t>(img->width);
+            const char *base = reinterpret_cast<const char *>(ch.values) -
+                               static_cast<ptrdiff_t>(img->x0) * static_cast<ptrdiff_t>(xs) -
+                               static_cast<ptrdiff_t>(img->y0) * static_cast<ptrdiff_t>(ys);
+            frame.insert(ch.name, Imf::Slice(Imf::FLOAT, const_cast<char *>(base), xs, ys));
+        }
         Imf::OutputFile file(path, header);
         file.setFrameBuffer(frame);
         file.writePixels(img->height);

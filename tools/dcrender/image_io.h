@@ -15,6 +15,14 @@
 extern "C" {
 #endif
 
+/* One more float channel of the same rectangle: the value of pixel i (row
+ * by row from the top) at values[i * stride]. */
+typedef struct image_channel {
+    const char *name; /* e.g. "direct.R", "depth.Z" */
+    const float *values;
+    int stride;       /* floats from one pixel to the next */
+} image_channel;
+
 /* A rectangle of float RGBA pixels inside a larger frame: the pixels of
  * columns [x0, x0 + width) and rows [y0, y0 + height) of a frame of
  * frame_width x frame_height, stored row by row from the top, 4 floats
@@ -23,11 +31,14 @@ typedef struct image_rgba {
     int frame_width, frame_height;
     int x0, y0, width, height;
     const float *pixels;
+    const image_channel *extra; /* more channels for the EXR (AOVs); may be NULL */
+    int extra_count;
 } image_rgba;
 
 /*! image_write_exr() : write img as a scanline OpenEXR file with float
- *  channels R, G, B, A (ZIP compressed). The display window is the frame, the
- *  data window the rectangle, so crops of one frame assemble into it. */
+ *  channels R, G, B, A and the extra ones (ZIP compressed). The display
+ *  window is the frame, the data window the rectangle, so crops of one frame
+ *  assemble into it. */
 int image_write_exr(const char *path, const image_rgba *img, char *err, size_t err_size);
 
 /*! image_display_srgb() : turn the rectangle's RGB (scene-linear, times

@@ -70,6 +70,7 @@ static int volume_light(void *user, const float P[3], const float u[3], dc_light
     const float choice = weight[chosen] / total;
     v3_store(lr->dir, out->dir);
     out->distance = lr->distance;
+    out->group = (uint32_t)sc->lights[chosen].group;
     if (lr->pdf > 0.0f) { /* a sphere light: its radiance, the direction's density */
         v3_store(v3_scale(lr->radiance, lr->pdf), out->radiance);
         out->pdf = choice * lr->pdf;
@@ -106,6 +107,7 @@ static int volume_light_pdf(void *user, const float P[3], const float dir[3], dc
     out->distance = nearest;
     v3_store(sc->lights[hit].value, out->radiance);
     out->pdf = weight[hit] / total * hit_pdf;
+    out->group = (uint32_t)sc->lights[hit].group;
     return 1;
 }
 
@@ -182,7 +184,7 @@ static dc_status shadow_transmittance(tracer *tr, vec3 p, vec3 dir, float tmin, 
     v3_store(dir, ray.dir);
     ray.tmin = tmin;
     ray.tmax = distance;
-    ray.time = 0.0f;
+    ray.time = tr->time;
     ray.seed = seed;
     float t[3];
     dc_status st = dc_transmittance(tr->sc->ctx, &ray, &tr->shadow, tr->seg, t);
@@ -253,13 +255,15 @@ static int roulette(const scene *sc, int bounce, uint64_t seed, uint32_t index, 
     return 1;
 }
 
-/* Draw continuation `index` of `count` from the record of `ray`
- * (dc_bounce_sample: a distance from sigma_s T, stratified among the count,
- * and a direction from the phase function recorded there). The record must
- * be in tr->seg. The weight is that of one path; the count of them average
- * (so roulette and the throughput further down see what one path would). */
+/* Draw continuation `index` of `count` of `ray` (dc_bounce_sample): from
+ * its record in tr->seg (a distance from sigma_s T, stratified among the
+ * count), or, for the reference estimator, by free flight (unbiased: the
+ * first real collision by tracking, each continuation with a seed of its
+ * own); then a direction from the phase function there. The weight is that
+ * of one path; the count of them average (so roulette and the throughput
+ * further down see what one path would). */
 static dc_status continue_path(tracer *tr, const dc_ray *ray, const dc_estimate_options *opt, uint64_t seed,
-                               uint32_t index, uint32_t count, continuation *c)
+                               uint32_t index, uint32_t count, vec3 throughput, continuation *c)
 {
     c->valid = 0;
     /* The lobe choice has a stream index of its own; cos and azimuth keep
@@ -271,8 +275,17 @@ static dc_status continue_path(tracer *tr, const dc_ray *ray, const dc_estimate_
                         dc_random_uniform(seed, RNG_STREAM_PHASE, 3u * index + 1u)};
     dc_bounce b;
     b.struct_size = (uint32_t)sizeof b;
-    dc_status st =
-        dc_bounce_sample(tr->sc->ctx, ray, opt->ray_type, DC_CONTINUE_FROM_RECORD, NULL, NULL, tr->seg, u, &b);
+    dc_status st;
+    if (opt->estimator == DC_ESTIMATOR_REFERENCE) {
+        dc_ray flight = *ray;
+        flight.seed = rng_child_seed(seed, RNG_CHILD_FLIGHT, index);
+        float history[3];
+        v3_store(throughput, history);
+        st = dc_bounce_sample(tr->sc->ctx, &flight, opt->ray_type, DC_CONTINUE_FREE_FLIGHT, &opt->march, history,
+                              tr->seg, u, &b);
+    } else {
+        st = dc_bounce_sample(tr->sc->ctx, ray, opt->ray_type, DC_CONTINUE_FROM_RECORD, NULL, NULL, tr->seg, u, &b);
+    }
     if (st != DC_OK || !b.scattered) return st;
     c->org = v3_load(b.org);
     c->dir = v3_load(b.dir);
@@ -300,7 +313,7 @@ static dc_status radiance_free_flight(tracer *tr, vec3 org, vec3 dir, uint64_t s
     v3_store(dir, ray.dir);
     ray.tmin = 0.0f;
     ray.tmax = has_hit ? hit.t : INFINITY;
-    ray.time = 0.0f;
+    ray.time = tr->time;
     ray.seed = seed;
     dc_collision col;
     col.struct_size = (uint32_t)sizeof col;
@@ -330,7 +343,7 @@ static dc_status radiance_free_flight(tracer *tr, vec3 org, vec3 dir, uint64_t s
         const float ul[3] = {dc_random_uniform(seed, RNG_STREAM_FLIGHT_LIGHT, 0),
                              dc_random_uniform(seed, RNG_STREAM_FLIGHT_LIGHT, 1),
                              dc_random_uniform(seed, RNG_STREAM_FLIGHT_LIGHT, 2)};
-        st = dc_direct_light(sc->ctx, P, D, 0.0f, &col.phase, &tr->indirect, tr->seg, ul,
+        st = dc_direct_light(sc->ctx, P, D, tr->time, &col.phase, &tr->indirect, tr->seg, ul,
                              rng_child_seed(seed, RNG_CHILD_SHADOW, 0), Ld);
         if (st != DC_OK) return st;
         L = v3_add(L, v3_mul(w, v3_load(Ld)));
@@ -357,9 +370,19 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t s
                           int mirror_depth, vec3 throughput, camera_sample *out)
 {
     const scene *sc = tr->sc;
-    if (bounce > 0 && sc->volume_count > 0 && sc->integrator.free_flight_depth > 0 &&
-        bounce >= sc->integrator.free_flight_depth)
+    /* The reference estimator's paths are unbiased throughout: every
+     * indirect ray by free flight. */
+    const int free_flight_depth =
+        sc->integrator.estimator == DC_ESTIMATOR_REFERENCE ? 1 : sc->integrator.free_flight_depth;
+    if (bounce > 0 && sc->volume_count > 0 && free_flight_depth > 0 && bounce >= free_flight_depth)
         return radiance_free_flight(tr, org, dir, seed, bounce, mirror_depth, throughput, out);
+    /* The camera ray's own terms, when the scene asks for them (mirror
+     * reflections are part of what lies behind). */
+    camera_aovs *aov = sc->film.aovs && bounce == 0 && mirror_depth == 0 ? &out->aov : NULL;
+    if (aov) {
+        memset(aov, 0, sizeof *aov);
+        aov->depth_first = aov->depth_mean = INFINITY;
+    }
     surface_hit hit;
     int has_hit = geometry_intersect(sc, org, dir, tmin, INFINITY, &hit);
     vec3 L = v3(0, 0, 0), T = v3(1, 1, 1);
@@ -374,24 +397,39 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t s
         v3_store(dir, ray.dir);
         ray.tmin = tmin;
         ray.tmax = has_hit ? hit.t : INFINITY;
-        ray.time = 0.0f;
+        ray.time = tr->time;
         ray.seed = seed;
         dc_estimate_result er;
-        dc_status st = dc_estimate(sc->ctx, &ray, opt, tr->seg, &er);
-        if (st != DC_OK) return st;
+        dc_status st;
+        if (aov) {
+            dc_aovs a;
+            a.struct_size = (uint32_t)sizeof a;
+            st = dc_estimate_aovs(sc->ctx, &ray, opt, tr->seg, &er, &a);
+            if (st != DC_OK) return st;
+            aov->emission = v3_load(a.emission);
+            aov->direct = v3_load(a.direct);
+            for (uint32_t g = 0; g < DC_MAX_LIGHT_GROUPS; ++g)
+                aov->group[g] = g < a.light_groups ? v3_load(a.group[g]) : v3(0, 0, 0);
+            aov->depth_first = a.depth_first;
+            aov->depth_mean = a.depth_mean;
+        } else {
+            st = dc_estimate(sc->ctx, &ray, opt, tr->seg, &er);
+            if (st != DC_OK) return st;
+        }
         L = v3_load(er.radiance);
         T = v3_load(er.transmittance);
         /* Use the record now: shading below may march other rays into it. */
         if (bounce < sc->integrator.max_bounces) {
-            if (opt->estimator != DC_ESTIMATOR_DECOUPLED) {
-                /* Only the decoupled estimator leaves the ray's record behind. */
+            if (opt->estimator == DC_ESTIMATOR_BRUTE_FORCE) {
+                /* The decoupled estimator leaves the ray's record behind;
+                 * the reference one continues by free flight. */
                 st = dc_march_as(sc->ctx, &ray, opt->ray_type, &opt->march, tr->seg);
                 if (st != DC_OK) return st;
             }
             const uint32_t count = bounce == 0 ? (uint32_t)sc->integrator.indirect_samples : 1u;
             for (uint32_t i = 0; i < count; ++i) {
                 continuation *c = &next[next_count];
-                st = continue_path(tr, &ray, opt, seed, i, count, c);
+                st = continue_path(tr, &ray, opt, seed, i, count, throughput, c);
                 if (st != DC_OK) return st;
                 if (c->valid && roulette(sc, bounce, seed, i, &throughput, &c->weight)) ++next_count;
             }
@@ -404,12 +442,18 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t s
     }
     L = v3_add(L, v3_mul(T, behind));
     const float share = bounce == 0 ? 1.0f / (float)sc->integrator.indirect_samples : 1.0f;
+    vec3 indirect = v3(0, 0, 0);
     for (uint32_t i = 0; i < next_count; ++i) {
         camera_sample in;
         dc_status st = radiance(tr, next[i].org, next[i].dir, 0.0f, rng_child_seed(seed, RNG_CHILD_BOUNCE, i),
                                 bounce + 1, mirror_depth, v3_mul(throughput, next[i].weight), &in);
         if (st != DC_OK) return st;
-        L = v3_add(L, v3_scale(v3_mul(next[i].weight, in.radiance), share));
+        indirect = v3_add(indirect, v3_scale(v3_mul(next[i].weight, in.radiance), share));
+    }
+    L = v3_add(L, indirect);
+    if (aov) {
+        aov->indirect = indirect;
+        aov->behind = v3_mul(T, behind);
     }
     out->radiance = L;
     out->transmittance = T;
@@ -421,7 +465,8 @@ void tracer_begin_sample(tracer *tr, uint32_t x, uint32_t y, uint32_t sample)
     pixel_sampler_begin(&tr->pixel, tr->sc->film.seed, x, y, sample, tr->camera.light_samples);
 }
 
-dc_status trace_camera_ray(tracer *tr, vec3 org, vec3 dir, uint64_t seed, camera_sample *out)
+dc_status trace_camera_ray(tracer *tr, vec3 org, vec3 dir, uint64_t seed, float time, camera_sample *out)
 {
+    tr->time = time;
     return radiance(tr, org, dir, 0.0f, seed, 0, 0, v3(1, 1, 1), out);
 }

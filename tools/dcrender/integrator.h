@@ -18,16 +18,29 @@
 typedef struct tracer {
     const scene *sc;
     dc_segments *seg;
+    float time;                   /* of the camera sample being traced (dc_ray.time) */
     dc_estimate_options camera;   /* camera and mirror rays */
     dc_estimate_options indirect; /* rays continuing a path after a scatter */
     dc_march_options shadow;      /* surface shadow rays */
     pixel_sampler pixel;          /* integrator.sampler "sobol": the camera sample being traced */
 } tracer;
 
+/* The separable terms of a camera sample (film.aovs): radiance = emission
+ * + direct + indirect + behind, and the groups sum to direct. */
+typedef struct camera_aovs {
+    vec3 emission;  /* the volumes' emission along the camera ray */
+    vec3 direct;    /* the lights' single scattering along it */
+    vec3 indirect;  /* the paths continued from its record (two scatters and more) */
+    vec3 behind;    /* its transmittance times the surface's or the background's radiance */
+    vec3 group[DC_MAX_LIGHT_GROUPS]; /* direct by the lights' group */
+    float depth_first, depth_mean;   /* dc_aovs' depths; INFINITY: no scattering medium */
+} camera_aovs;
+
 /* What one camera ray brings back. */
 typedef struct camera_sample {
     vec3 radiance;
     vec3 transmittance; /* of the volumes along the camera ray, up to the first surface */
+    camera_aovs aov;    /* filled when the scene asks for AOVs */
 } camera_sample;
 
 /*! tracer_init() : set up a tracer for one thread. @return 0, or -1 with a
@@ -45,9 +58,10 @@ void tracer_stats(const tracer *tr, dc_stats *out);
 void tracer_begin_sample(tracer *tr, uint32_t x, uint32_t y, uint32_t sample);
 
 /*! trace_camera_ray() : radiance toward org along dir (unit) for the ray
- *  whose random numbers all derive from seed.
+ *  whose random numbers all derive from seed, at shutter time `time` (that
+ *  of every ray of its path: shadow, indirect, mirror).
  *  @return DC_OK, or the library's status (message:
  *  dc_segments_last_error_message(tr->seg)). */
-dc_status trace_camera_ray(tracer *tr, vec3 org, vec3 dir, uint64_t seed, camera_sample *out);
+dc_status trace_camera_ray(tracer *tr, vec3 org, vec3 dir, uint64_t seed, float time, camera_sample *out);
 
 #endif /* DCRENDER_INTEGRATOR_H */

@@ -290,11 +290,37 @@ static output_set outputs_of(const cli *c)
 
 /* The preview through OpenColorIO, then both images into place.
  * @return 0, -1 on failure (reported), 1 when interrupted. */
-static int write_outputs(const cli *c, const scene *sc, const float *rgba)
+/* The EXR layers of the AOVs (film.aovs), over the buffer render_image_aovs()
+ * fills; names[] holds their names. @return how many. */
+static int aov_channels(const scene *sc, const float *aov, image_channel *out, char names[][24])
+{
+    static const char *const layers[4] = {"emission", "direct", "indirect", "behind"};
+    static const char rgb[3] = {'R', 'G', 'B'};
+    const int stride = render_aov_floats(sc);
+    int n = 0;
+    for (int l = 0; l < 4 + sc->light_groups; ++l)
+        for (int c = 0; c < 3; ++c) {
+            if (l < 4)
+                snprintf(names[n], 24, "%s.%c", layers[l], rgb[c]);
+            else
+                snprintf(names[n], 24, "lightgroup%d.%c", l - 4, rgb[c]);
+            const int at = l < 4 ? 3 * l + c : AOV_GROUPS + 3 * (l - 4) + c;
+            out[n] = (image_channel){names[n], aov + at, stride};
+            ++n;
+        }
+    out[n] = (image_channel){"depth.Z", aov + AOV_DEPTH, stride};
+    out[n + 1] = (image_channel){"depth_mean.Z", aov + AOV_DEPTH_MEAN, stride};
+    return n + 2;
+}
+
+static int write_outputs(const cli *c, const scene *sc, const float *rgba, const float *aov)
 {
     const film *f = &sc->film;
+    enum { MAX_AOV_CHANNELS = 3 * (4 + DC_MAX_LIGHT_GROUPS) + 2 };
+    image_channel channels[MAX_AOV_CHANNELS];
+    char names[MAX_AOV_CHANNELS][24];
     image_rgba img = {f->width, f->height, f->crop[0], f->crop[1], f->crop[2] - f->crop[0],
-                      f->crop[3] - f->crop[1], rgba};
+                      f->crop[3] - f->crop[1], rgba, channels, aov ? aov_channels(sc, aov, channels, names) : 0};
     char err[3 * 4096]; /* room for two paths and a reason */
     unsigned char *rgb8 = NULL;
     if (c->png_path) {
@@ -359,8 +385,11 @@ int main(int argc, char **argv)
     const film *f = &sc.film;
     size_t pixels = (size_t)(f->crop[2] - f->crop[0]) * (size_t)(f->crop[3] - f->crop[1]);
     float *rgba = calloc(pixels * 4u, sizeof *rgba);
-    if (!rgba) {
+    float *aov = f->aovs ? calloc(pixels * (size_t)render_aov_floats(&sc), sizeof *aov) : NULL;
+    if (!rgba || (f->aovs && !aov)) {
         fprintf(stderr, "dcrender: out of memory for a %zu-pixel image\n", pixels);
+        free(rgba);
+        free(aov);
         scene_free(&sc);
         return EXIT_FAILURE;
     }
@@ -368,10 +397,10 @@ int main(int argc, char **argv)
     render_options ro = {c.threads, !c.quiet && isatty(STDERR_FILENO), &interrupted};
     render_stats stats;
     int status = EXIT_SUCCESS;
-    int rc = render_image(&sc, &ro, rgba, &stats, err, sizeof err);
+    int rc = render_image_aovs(&sc, &ro, rgba, aov, &stats, err, sizeof err);
     if (rc == 0 && was_interrupted()) rc = 1;
     if (rc == 0) {
-        rc = write_outputs(&c, &sc, rgba);
+        rc = write_outputs(&c, &sc, rgba, aov);
         if (rc < 0) status = EXIT_FAILURE;
     } else if (rc < 0) {
         fprintf(stderr, "dcrender: render failed: %s\n", err);
@@ -388,6 +417,7 @@ int main(int argc, char **argv)
                     (unsigned long long)stats.nonfinite, (unsigned long long)stats.camera_rays);
     }
     free(rgba);
+    free(aov);
     scene_free(&sc);
     return status;
 }

@@ -21,6 +21,8 @@ typedef struct render_job {
     const scene *sc;
     const int32_t *cancel;  /* the caller's flag, read atomically; may be NULL */
     float *rgba;
+    float *aov;             /* NULL, or render_aov_floats() per pixel */
+    int aov_floats;
     int crop_w, crop_h, tiles_x, tile_count;
     int strata_x, strata_y; /* samples = strata_x * strata_y */
     int next_tile;          /* handed out with an atomic fetch-and-add */
@@ -72,13 +74,40 @@ static void strata_for(int n, int *sx, int *sy)
 
 static int v3_finite(vec3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
 
-/* Render one pixel into dst. @return DC_OK or the library's status; with
- * *stopped = 1 when the caller's flag stopped it part way (dst untouched). */
-static dc_status render_pixel(render_job *job, tracer *tr, int px, int py, float *dst, int *stopped)
+int render_aov_floats(const scene *sc) { return AOV_GROUPS + 3 * sc->light_groups; }
+
+/* Add one sample's AOVs to the pixel's sums (depths: sum and count). */
+static void add_aovs(const camera_aovs *a, int groups, double *sum, double depth[2], int depth_n[2])
+{
+    const vec3 terms[4] = {a->emission, a->direct, a->indirect, a->behind};
+    for (int k = 0; k < 4; ++k) {
+        sum[3 * k] += terms[k].x;
+        sum[3 * k + 1] += terms[k].y;
+        sum[3 * k + 2] += terms[k].z;
+    }
+    for (int g = 0; g < groups; ++g) {
+        sum[AOV_GROUPS + 3 * g] += a->group[g].x;
+        sum[AOV_GROUPS + 3 * g + 1] += a->group[g].y;
+        sum[AOV_GROUPS + 3 * g + 2] += a->group[g].z;
+    }
+    const float d[2] = {a->depth_first, a->depth_mean};
+    for (int k = 0; k < 2; ++k)
+        if (isfinite(d[k])) {
+            depth[k] += d[k];
+            ++depth_n[k];
+        }
+}
+
+/* Render one pixel into dst (and its AOVs into aov, when not NULL).
+ * @return DC_OK or the library's status; with *stopped = 1 when the
+ * caller's flag stopped it part way (dst untouched). */
+static dc_status render_pixel(render_job *job, tracer *tr, int px, int py, float *dst, float *aov, int *stopped)
 {
     const scene *sc = job->sc;
     const film *f = &sc->film;
     double sum[3] = {0, 0, 0}, opacity = 0.0;
+    double aov_sum[AOV_GROUPS + 3 * DC_MAX_LIGHT_GROUPS] = {0}, depth[2] = {0, 0};
+    int depth_n[2] = {0, 0};
     unsigned long long bad = 0;
     *stopped = 0;
     for (int s = 0; s < f->samples; ++s) {
@@ -99,7 +128,12 @@ static dc_status render_pixel(render_job *job, tracer *tr, int px, int py, float
         camera_ray(&sc->camera, f, fx, fy, &org, &dir);
         camera_sample cs;
         tracer_begin_sample(tr, (uint32_t)px, (uint32_t)py, (uint32_t)s);
-        dc_status st = trace_camera_ray(tr, org, dir, seed, &cs);
+        /* One time per camera sample, carried to every ray of its path. */
+        const float *shutter = sc->camera.shutter;
+        const float time = shutter[1] > shutter[0]
+                               ? shutter[0] + (shutter[1] - shutter[0]) * dc_random_uniform(seed, RNG_STREAM_TIME, 0)
+                               : shutter[0];
+        dc_status st = trace_camera_ray(tr, org, dir, seed, time, &cs);
         if (st == DC_ERROR_CANCELLED && cancelled(job)) { /* the library saw the flag first */
             *stopped = 1;
             return DC_OK;
@@ -113,11 +147,17 @@ static dc_status render_pixel(render_job *job, tracer *tr, int px, int py, float
         sum[1] += cs.radiance.y;
         sum[2] += cs.radiance.z;
         opacity += 1.0 - v3_avg(cs.transmittance);
+        if (aov) add_aovs(&cs.aov, sc->light_groups, aov_sum, depth, depth_n);
     }
     if (bad) __atomic_fetch_add(&job->nonfinite, bad, __ATOMIC_RELAXED);
     double inv = 1.0 / f->samples;
     for (int c = 0; c < 3; ++c) dst[c] = (float)(sum[c] * inv);
     dst[3] = (float)(opacity * inv);
+    if (aov) {
+        for (int k = 0; k < job->aov_floats; ++k) aov[k] = (float)(aov_sum[k] * inv);
+        aov[AOV_DEPTH] = depth_n[0] ? (float)(depth[0] / depth_n[0]) : INFINITY;
+        aov[AOV_DEPTH_MEAN] = depth_n[1] ? (float)(depth[1] / depth_n[1]) : INFINITY;
+    }
     return DC_OK;
 }
 
@@ -147,9 +187,11 @@ static void *worker_main(void *arg)
         int ty1 = ty0 + TILE_SIZE < job->crop_h ? ty0 + TILE_SIZE : job->crop_h;
         for (int y = ty0; y < ty1; ++y)
             for (int x = tx0; x < tx1; ++x) {
-                float *dst = job->rgba + 4 * ((size_t)y * (size_t)job->crop_w + (size_t)x);
+                const size_t index = (size_t)y * (size_t)job->crop_w + (size_t)x;
+                float *dst = job->rgba + 4 * index;
+                float *aov = job->aov ? job->aov + (size_t)job->aov_floats * index : NULL;
                 int stopped;
-                dc_status st = render_pixel(job, &tr, sc->film.crop[0] + x, sc->film.crop[1] + y, dst,
+                dc_status st = render_pixel(job, &tr, sc->film.crop[0] + x, sc->film.crop[1] + y, dst, aov,
                                             &stopped);
                 if (stopped) goto done;
                 if (st != DC_OK) {
@@ -206,11 +248,19 @@ static void draw_progress(double fraction, double elapsed, int final)
 int render_image(const scene *sc, const render_options *opt, float *rgba, render_stats *stats,
                  char *err, size_t err_size)
 {
+    return render_image_aovs(sc, opt, rgba, NULL, stats, err, err_size);
+}
+
+int render_image_aovs(const scene *sc, const render_options *opt, float *rgba, float *aov, render_stats *stats,
+                      char *err, size_t err_size)
+{
     render_job job;
     memset(&job, 0, sizeof job);
     job.sc = sc;
     job.cancel = opt->cancel;
     job.rgba = rgba;
+    job.aov = sc->film.aovs ? aov : NULL;
+    job.aov_floats = render_aov_floats(sc);
     job.crop_w = sc->film.crop[2] - sc->film.crop[0];
     job.crop_h = sc->film.crop[3] - sc->film.crop[1];
     job.tiles_x = (job.crop_w + TILE_SIZE - 1) / TILE_SIZE;

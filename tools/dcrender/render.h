@@ -45,4 +45,28 @@ typedef struct render_stats {
 int render_image(const scene *sc, const render_options *opt, float *rgba, render_stats *stats,
                  char *err, size_t err_size);
 
+/* With film.aovs, the separable terms of every pixel (means over its
+ * samples, like the beauty) go to render_image_aovs()' aov buffer,
+ * render_aov_floats() floats per pixel in this order: emission RGB, direct
+ * RGB, indirect RGB, behind RGB, depth (the mean first-scatter depth over
+ * the samples that met a scattering medium, INFINITY if none did),
+ * depth_mean (likewise, of the mean scattering depth), then RGB of each
+ * light group 0 .. light_groups - 1. emission + direct + indirect + behind
+ * is the beauty; the groups sum to direct. */
+enum {
+    AOV_EMISSION = 0,
+    AOV_DIRECT = 3,
+    AOV_INDIRECT = 6,
+    AOV_BEHIND = 9,
+    AOV_DEPTH = 12,
+    AOV_DEPTH_MEAN = 13,
+    AOV_GROUPS = 14
+};
+int render_aov_floats(const scene *sc);
+
+/*! render_image_aovs() : render_image() that also fills aov (crop width x
+ *  height x render_aov_floats(sc) floats) when it is not NULL. */
+int render_image_aovs(const scene *sc, const render_options *opt, float *rgba, float *aov, render_stats *stats,
+                      char *err, size_t err_size);
+
 #endif /* DCRENDER_RENDER_H */

@@ -18,14 +18,16 @@ enum rng_stream {
     RNG_STREAM_PHASE = 0x10002,         /* 2: direction after that scatter */
     RNG_STREAM_SURFACE_LIGHT = 0x10003, /* 2 per light: light sample for a surface point */
     RNG_STREAM_ROULETTE = 0x10004,      /* 1: Russian roulette on a path's throughput */
-    RNG_STREAM_FLIGHT_LIGHT = 0x10005   /* 3: light sample at a free-flight collision */
+    RNG_STREAM_FLIGHT_LIGHT = 0x10005,  /* 3: light sample at a free-flight collision */
+    RNG_STREAM_TIME = 0x10006           /* 1: the camera sample's time in the shutter */
 };
 
 /* Salts of seeds derived for other rays of a path. */
 enum rng_child {
     RNG_CHILD_BOUNCE = 0x20000, /* the ray continuing a path after a volume scatter */
     RNG_CHILD_MIRROR = 0x20001, /* a mirror reflection */
-    RNG_CHILD_SHADOW = 0x20002  /* a surface point's shadow ray (index: light) */
+    RNG_CHILD_SHADOW = 0x20002, /* a surface point's shadow ray (index: light) */
+    RNG_CHILD_FLIGHT = 0x20003  /* the free flight continuing a camera ray (index: which) */
 };
 
 /* splitmix64's finaliser: a bijective 64-bit mix. */

@@ -22,6 +22,7 @@ typedef struct camera {
     int left_handed;          /* image right = up x forward (POV-Ray) instead of forward x up */
     float fov_degrees;        /* perspective: full vertical field of view */
     float view_width, view_height; /* orthographic: size of the view in world units */
+    float shutter[2];         /* open, close: each camera sample takes one time in it (dc_ray.time) */
     /* Derived by scene_load(): an orthonormal frame. */
     vec3 forward, right, true_up;
 } camera;
@@ -32,6 +33,7 @@ typedef struct film {
     int pixel_center;    /* 1: every sample goes through the pixel centre */
     uint64_t seed;
     int crop[4];         /* x0, y0, x1, y1: pixels [x0, x1) x [y0, y1) are rendered */
+    int aovs;            /* 1: also write the separable terms as layers of the EXR */
 } film;
 
 /*==== Lights ==============================================================*/
@@ -50,6 +52,7 @@ typedef struct light {
     vec3 direction;           /* distant, spot: unit direction the light travels */
     float cos_inner, cos_outer; /* spot: full intensity inside, none outside */
     float radius;             /* sphere */
+    int group;                /* light group of the AOVs, [0, DC_MAX_LIGHT_GROUPS) */
 } light;
 
 /*==== Surfaces ============================================================*/
@@ -101,6 +104,7 @@ typedef struct scene {
     integrator integrator;
     dc_context *ctx;          /* the volumes; committed */
     int volume_count;
+    int light_groups;         /* 1 + the highest light group */
 } scene;
 
 /* Options of scene_load() that do not come from the file. */

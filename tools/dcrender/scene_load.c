@@ -62,7 +62,7 @@ static int join_path(const loader *ld, const char *path, char *out, size_t size)
 static int load_camera(loader *ld, const json_t *j)
 {
     static const char *const keys[] = {"type", "position", "look_at", "up", "fov", "width",
-                                       "height", "handedness", NULL};
+                                       "height", "handedness", "shutter", NULL};
     static const char *const types[] = {"perspective", "orthographic", NULL};
     static const char *const hands[] = {"right", "left", NULL};
     const json_reader *r = &ld->r;
@@ -78,6 +78,19 @@ static int load_camera(loader *ld, const json_t *j)
         return -1;
     c->kind = (camera_kind)kind;
     c->left_handed = hand == 1;
+    c->shutter[0] = c->shutter[1] = 0.0f;
+    const json_t *shutter = json_object_get(j, "shutter");
+    if (shutter) {
+        if (!json_is_array(shutter) || json_array_size(shutter) != 2)
+            return jr_fail(r, "camera.shutter", "expected an array of 2 numbers [open, close], got %s",
+                           jr_type_name(shutter));
+        for (size_t i = 0; i < 2; ++i)
+            if (jr_number_value(r, json_array_get(shutter, i), "camera.shutter", JR_ANY, &c->shutter[i]))
+                return -1;
+        if (!(c->shutter[0] <= c->shutter[1]))
+            return jr_fail(r, "camera.shutter", "opens at %g, after it closes at %g", (double)c->shutter[0],
+                           (double)c->shutter[1]);
+    }
     if (c->kind == CAMERA_PERSPECTIVE) {
         if (json_object_get(j, "width") || json_object_get(j, "height"))
             return jr_fail(r, "camera", "'width' and 'height' belong to an orthographic camera "
@@ -115,17 +128,19 @@ static int load_camera(loader *ld, const json_t *j)
 static int load_film(loader *ld, const json_t *j)
 {
     static const char *const keys[] = {"width", "height", "samples", "pixel_center", "seed",
-                                       "crop", NULL};
+                                       "crop", "aovs", NULL};
     const json_reader *r = &ld->r;
     film *f = &ld->sc->film;
     if (jr_object(r, j, "film", keys)) return -1;
     f->samples = 1;
     f->seed = 0;
     f->pixel_center = 0;
+    f->aovs = 0;
     if (jr_int(r, j, "width", "film", JR_REQUIRED, 1, 1 << 16, &f->width) ||
         jr_int(r, j, "height", "film", JR_REQUIRED, 1, 1 << 16, &f->height) ||
         jr_int(r, j, "samples", "film", JR_OPTIONAL, 1, 1 << 20, &f->samples) ||
         jr_bool(r, j, "pixel_center", "film", JR_OPTIONAL, &f->pixel_center) ||
+        jr_bool(r, j, "aovs", "film", JR_OPTIONAL, &f->aovs) ||
         jr_uint64(r, j, "seed", "film", JR_OPTIONAL, &f->seed))
         return -1;
     f->crop[0] = 0;
@@ -237,18 +252,20 @@ static int load_integrator(loader *ld, const json_t *j)
 static int load_light(loader *ld, const json_t *j, const char *where, light *l)
 {
     static const char *const types[] = {"point", "spot", "distant", "sphere", NULL};
-    static const char *const point_keys[] = {"type", "position", "color", "intensity", NULL};
+    static const char *const point_keys[] = {"type", "position", "color", "intensity", "group", NULL};
     static const char *const spot_keys[] = {"type", "position", "look_at", "direction",
                                             "color", "intensity", "inner_angle",
-                                            "outer_angle", NULL};
-    static const char *const distant_keys[] = {"type", "direction", "color", "irradiance", NULL};
+                                            "outer_angle", "group", NULL};
+    static const char *const distant_keys[] = {"type", "direction", "color", "irradiance", "group", NULL};
     static const char *const sphere_keys[] = {"type", "position", "radius", "color",
-                                              "radiance", "power", NULL};
+                                              "radiance", "power", "group", NULL};
     const json_reader *r = &ld->r;
     if (!json_is_object(j)) return jr_fail(r, where, "expected an object, got %s", jr_type_name(j));
     int kind;
     if (jr_enum(r, j, "type", where, JR_REQUIRED, types, &kind)) return -1;
     l->kind = (light_kind)kind;
+    l->group = 0;
+    if (jr_int(r, j, "group", where, JR_OPTIONAL, 0, DC_MAX_LIGHT_GROUPS - 1, &l->group)) return -1;
     vec3 color = v3(1, 1, 1);
     float scale = 1.0f;
     switch (l->kind) {
@@ -547,9 +564,40 @@ static void searched_folders(const loader *ld, char *out, size_t size)
     if (!out[0]) snprintf(out, size, "none (no --plugin-path and no $DC_PLUGIN_PATH)");
 }
 
+/* A volume's "motion": {"times": [t0, t1, ...], "transforms": [T0, T1,
+ * ...]}, transforms at increasing shutter times (dc_volume_set_motion). */
+static int load_motion(loader *ld, dc_volume *vol, const json_t *j, int has_transform, const char *where)
+{
+    static const char *const keys[] = {"times", "transforms", NULL};
+    const json_reader *r = &ld->r;
+    char what[300];
+    snprintf(what, sizeof what, "%s.motion", where);
+    if (has_transform) return jr_fail(r, what, "give 'transform' or 'motion', not both");
+    if (jr_object(r, j, what, keys)) return -1;
+    const json_t *times = json_object_get(j, "times"), *xfs = json_object_get(j, "transforms");
+    if (!times || !xfs) return jr_fail(r, what, "needs both 'times' and 'transforms'");
+    if (!json_is_array(times) || !json_is_array(xfs) || json_array_size(times) != json_array_size(xfs) ||
+        json_array_size(times) < 2 || json_array_size(times) > DC_MAX_MOTION_SAMPLES)
+        return jr_fail(r, what, "'times' and 'transforms' must be arrays of the same length, 2 to %d",
+                       DC_MAX_MOTION_SAMPLES);
+    const size_t n = json_array_size(times);
+    float t[DC_MAX_MOTION_SAMPLES], m[16 * DC_MAX_MOTION_SAMPLES];
+    for (size_t i = 0; i < n; ++i) {
+        char item[340];
+        snprintf(item, sizeof item, "%s.times[%zu]", what, i);
+        if (jr_number_value(r, json_array_get(times, i), item, JR_ANY, &t[i])) return -1;
+        if (i > 0 && !(t[i] > t[i - 1])) return jr_fail(r, item, "%g does not follow %g", (double)t[i], (double)t[i - 1]);
+        snprintf(item, sizeof item, "%s.transforms[%zu]", what, i);
+        if (transform_from_json(r, json_array_get(xfs, i), item, m + 16 * i)) return -1;
+    }
+    if (dc_volume_set_motion(vol, (uint32_t)n, t, m) != DC_OK)
+        return jr_fail(r, what, "%s", dc_context_last_error_message(ld->sc->ctx));
+    return 0;
+}
+
 static int load_volume(loader *ld, const json_t *j, const char *where, int index)
 {
-    static const char *const keys[] = {"name", "shader", "plugin", "params", "transform", "visibility", NULL};
+    static const char *const keys[] = {"name", "shader", "plugin", "params", "transform", "motion", "visibility", NULL};
     const json_reader *r = &ld->r;
     dc_context *ctx = ld->sc->ctx;
     if (jr_object(r, j, where, keys)) return -1;
@@ -629,6 +677,8 @@ static int load_volume(loader *ld, const json_t *j, const char *where, int index
         if (dc_volume_set_transform(vol, m) != DC_OK)
             return jr_fail(r, what, "%s", dc_context_last_error_message(ctx));
     }
+    const json_t *motion = json_object_get(j, "motion");
+    if (motion && load_motion(ld, vol, motion, xf != NULL, where)) return -1;
     const json_t *vis = json_object_get(j, "visibility");
     if (vis) {
         static const char *const vis_keys[] = {"camera", "shadow", "indirect", NULL};
@@ -699,6 +749,7 @@ static int load_document(loader *ld, const json_t *root, const scene_load_option
         snprintf(where, sizeof where, "lights[%zu]", i);
         if (load_light(ld, json_array_get(lights, i), where, &sc->lights[i])) return -1;
         sc->light_count = (int)i + 1;
+        if (sc->lights[i].group + 1 > sc->light_groups) sc->light_groups = sc->lights[i].group + 1;
     }
     for (size_t i = 0; i < ns; ++i) {
         snprintf(where, sizeof where, "surfaces[%zu]", i);

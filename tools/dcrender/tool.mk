@@ -46,7 +46,10 @@ $(DCRENDER): $(DCRENDER_OBJS) $(LIB_A) | $(DCRENDER_OCIO_CONFIG)
 # make demo: the procedural noise cloud of scenes/demo.json over a ground
 # plane, to out/demo.exr and out/demo.png; then the same kind of cloud baked
 # to an OpenVDB grid by dcbake and rendered through vdb.so
-# (scenes/vdb_demo.json), to out/vdb_demo.exr and out/vdb_demo.png.
+# (scenes/vdb_demo.json), to out/vdb_demo.exr and out/vdb_demo.png; and the
+# same cloud baked with a swirling velocity grid, rendered with the camera's
+# shutter open for one unit of time (scenes/vdb_motion.json: velocity
+# motion blur), to out/vdb_motion.exr and out/vdb_motion.png.
 # Only what the demo runs, built in parallel (not dcfit, dcinfo, the tests).
 DEMO_PROGRAMS = $(DCRENDER) $(DCBAKE) $(NOISE_SO) $(VDB_SO) $(SHARE_FILES)
 .PHONY: demo
@@ -59,3 +62,8 @@ demo:
 	    --param coverage=0 --param falloff=0.2 --param seed=7 --resolution 160 \
 	    -o $(OUT)/vdb_cloud.vdb
 	$(DCRENDER) scenes/vdb_demo.json -o $(OUT)/vdb_demo.exr --png $(OUT)/vdb_demo.png
+	$(BUILD)/bin/dcbake --plugin $(BUILD)/plugins/noise.so --shader noise --param density=70 \
+	    --param albedo=0.96 --param g=0.35 --param frequency=1.3 --param octaves=5 \
+	    --param coverage=0 --param falloff=0.2 --param seed=7 --resolution 160 \
+	    --velocity swirl:0.25,0.15 -o $(OUT)/vdb_swirl.vdb
+	$(DCRENDER) scenes/vdb_motion.json -o $(OUT)/vdb_motion.exr --png $(OUT)/vdb_motion.png
