@@ -231,9 +231,22 @@ dir="$tmp/nonfinite_samples"; fresh "$dir"
 sub 's/"position": \[0, 3, 0\], "intensity": 2}/"position": [0, -0.9999, 0], "intensity": 3e38}/' > "$dir/scene.json"
 rc=0; "$dcrender" "$dir/scene.json" -o "$dir/out.exr" 2> "$dir/stderr" || rc=$?
 if [ "$rc" -eq 0 ] && grep -qE "dcrender: warning: [1-9][0-9]* of 48 camera-ray samples were NaN or Inf and were counted as 0" "$dir/stderr" \
-   && grep -qE ", [1-9][0-9]* non-finite samples$" "$dir/stderr"; then
+   && grep -qE ", [1-9][0-9]* non-finite samples, 0 capped walks$" "$dir/stderr"; then
     ok "nonfinite_samples: $(tail -1 "$dir/stderr")"
 else bad "nonfinite_samples: rc $rc, $(cat "$dir/stderr")"; fi
+
+# A majorant of 1e30 (a noise volume that dense) would keep the reference
+# estimator's tracking walks going for ~1e30 collisions: the library's work
+# caps stop them, and dcrender reports how many, once.
+dir="$tmp/capped_walks"; fresh "$dir"
+sub 's/"height": 6},/"height": 6}, "integrator": {"estimator": "reference"},/; s/{"shader": "homogeneous", "params": {"sigma_s": 1}}/{"shader": "noise", "params": {"density": 1e30}}/' \
+    > "$dir/scene.json"
+rc=0; timeout 60 "$dcrender" "$dir/scene.json" -o "$dir/out.exr" --plugin-path "$plugins" -t 1 2> "$dir/stderr" || rc=$?
+if [ "$rc" -eq 0 ] && [ -s "$dir/out.exr" ] \
+   && grep -qE ", [1-9][0-9]* capped walks$" "$dir/stderr" \
+   && [ "$(grep -c "walks stopped at the library's work caps" "$dir/stderr")" -eq 1 ]; then
+    ok "capped_walks: $(tail -2 "$dir/stderr" | tr '\n' ' ')"
+else bad "capped_walks: rc $rc, $(cat "$dir/stderr")"; fi
 
 # SIGINT stops inside a pixel: a 1x1 film at 2^20 samples (minutes of work)
 # exits 130 soon after it, with nothing written.

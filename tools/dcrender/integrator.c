@@ -168,7 +168,12 @@ void tracer_destroy(tracer *tr)
     tr->seg = NULL;
 }
 
-void tracer_stats(const tracer *tr, dc_stats *out) { dc_segments_stats(tr->seg, out); }
+void tracer_stats(const tracer *tr, dc_counters *out)
+{
+    memset(out, 0, sizeof *out);
+    out->struct_size = (uint32_t)sizeof *out;
+    (void)dc_segments_counters(tr->seg, out); /* cannot fail: a valid buffer and size */
+}
 
 static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t seed, int bounce,
                           int mirror_depth, vec3 throughput, camera_sample *out);

@@ -50,8 +50,9 @@ int tracer_init(tracer *tr, const scene *sc, char *err, size_t err_size);
 /*! tracer_destroy() : free the buffer. */
 void tracer_destroy(tracer *tr);
 
-/*! tracer_stats() : the library's counters for this tracer. */
-void tracer_stats(const tracer *tr, dc_stats *out);
+/*! tracer_stats() : the library's counters for this tracer (dc_counters:
+ *  the work counters and the walks a work cap cut short). */
+void tracer_stats(const tracer *tr, dc_counters *out);
 
 /*! tracer_begin_sample() : say which camera sample of which pixel the next
  *  trace_camera_ray() traces (the "sobol" sampler's point). */

@@ -273,11 +273,12 @@ static void print_stats(const render_stats *st)
     fprintf(stderr,
             "dcrender: %.2f s wall, %d threads, %llu camera rays (%.0f rays/s), "
             "%.1f shader points/ray, %.1f shadow points/ray, %llu sanitized, "
-            "%llu non-finite samples\n",
+            "%llu non-finite samples, %llu capped walks\n",
             st->seconds, st->threads, (unsigned long long)st->camera_rays,
             st->seconds > 0.0 ? rays / st->seconds : 0.0,
             (double)st->totals.shader_points / rays, (double)st->totals.shadow_points / rays,
-            (unsigned long long)st->totals.sanitized, (unsigned long long)st->nonfinite);
+            (unsigned long long)st->totals.sanitized, (unsigned long long)st->nonfinite,
+            (unsigned long long)st->capped);
 }
 
 /* The outputs of this run, and the files they must not replace. */
@@ -415,6 +416,11 @@ int main(int argc, char **argv)
             fprintf(stderr, "dcrender: warning: %llu of %llu camera-ray samples were NaN or Inf "
                             "and were counted as 0\n",
                     (unsigned long long)stats.nonfinite, (unsigned long long)stats.camera_rays);
+        if (stats.capped)
+            fprintf(stderr, "dcrender: warning: %llu walks stopped at the library's work caps "
+                            "(steps per march, points per estimate): those pixels are biased; "
+                            "lower the step rates or check the volumes' majorants\n",
+                    (unsigned long long)stats.capped);
     }
     free(rgba);
     free(aov);

@@ -32,6 +32,7 @@ typedef struct render_job {
     pthread_mutex_t error_lock;
     char error[1024];
     dc_stats totals;
+    uint64_t capped;        /* walks a work cap cut short (under stats_lock) */
     pthread_mutex_t stats_lock;
 } render_job;
 
@@ -214,9 +215,11 @@ static void *worker_main(void *arg)
         __atomic_fetch_add(&job->pixels_done, (long long)(tx1 - tx0) * (ty1 - ty0), __ATOMIC_SEQ_CST);
     }
 done:;
-    dc_stats s;
-    tracer_stats(&tr, &s);
+    dc_counters counters;
+    tracer_stats(&tr, &counters);
+    const dc_stats s = counters.stats;
     pthread_mutex_lock(&job->stats_lock);
+    job->capped += counters.capped;
     job->totals.rays += s.rays;
     job->totals.steps += s.steps;
     job->totals.shader_points += s.shader_points;
@@ -325,5 +328,6 @@ int render_image_aovs(const scene *sc, const render_options *opt, float *rgba, f
     stats->camera_rays = (uint64_t)total * (uint64_t)sc->film.samples;
     stats->totals = job.totals;
     stats->nonfinite = job.nonfinite;
+    stats->capped = job.capped;
     return 0;
 }

@@ -29,6 +29,8 @@ typedef struct render_stats {
     uint64_t nonfinite;   /* camera-ray samples whose radiance or transmittance
                              was NaN or Inf, counted as 0 in their pixel */
     dc_stats totals;      /* the library's counters summed over threads */
+    uint64_t capped;      /* walks the library's work caps cut short (dc_counters.capped):
+                             their answers are biased */
 } render_stats;
 
 /*! render_image() : render the scene's crop window into rgba (crop width x
