@@ -88,4 +88,18 @@ render "$flip"
 if [ "$rc" -eq 1 ] && [ "$peak" -lt $((base + 64 * 1024)) ] && grep -qF "'$flip'" "$scratch/stderr"; then
     ok "300-byte file with a 400 MB name: peak $((peak / 1024)) MiB: ${msg##*init failed: }"
 else bad "300-byte file with a 400 MB name: rc $rc, peak $((peak / 1024)) MiB: $msg"; fi
+# Not a file at all: a FIFO (which would block a reader forever) and a
+# folder are refused at once, each saying what it is.
+for kind in fifo folder; do
+    special=$scratch/special.vdb; rm -rf "$special"
+    if [ $kind = fifo ]; then mkfifo "$special"; else mkdir "$special"; fi
+    scene "$special"
+    rc=0; timeout 20 "$dcrender" "$scratch/scene.json" -o "$scratch/out.exr" -q -t 1 2> "$scratch/stderr" || rc=$?
+    want="is not a regular file"; [ $kind = folder ] && want="is a directory"
+    if [ "$rc" -eq 1 ] && grep -qF "'$special' $want" "$scratch/stderr" && [ ! -e "$scratch/out.exr" ]; then
+        ok "a $kind as the .vdb: $(head -c 300 "$scratch/stderr")"
+    else bad "a $kind as the .vdb: rc $rc: $(head -c 400 "$scratch/stderr")"; fi
+    rm -rf "$special"
+done
+
 finish

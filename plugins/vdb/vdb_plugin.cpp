@@ -9,6 +9,9 @@
 #include <new>
 #include <string>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "decoupled_shader.h"
 #include "phase_param.h"
 #include "vdb_volume.h"
@@ -155,6 +158,19 @@ void color_value(const dc_init_args *args, int p, float out[3])
     std::memcpy(out, args->values[p], 3 * sizeof(float));
 }
 
+/* Why the host could not resolve a file name, for its message: the name as
+ * given, seen from the working directory (a host's resolver may look
+ * elsewhere, so anything but a clear case reads "not found"). */
+std::string why_unresolved(const std::string &filename)
+{
+    struct stat st;
+    if (stat(filename.c_str(), &st) != 0) return "not found";
+    if (S_ISDIR(st.st_mode)) return "is a directory, not a file";
+    if (!S_ISREG(st.st_mode)) return "is not a regular file (a FIFO, socket or device)";
+    if (access(filename.c_str(), R_OK) != 0) return "is not readable";
+    return "not found";
+}
+
 /* The parameter values as dcvdb::Settings; throws dcvdb::Error. */
 dcvdb::Settings read_settings(const dc_init_args *args, const std::string &label)
 {
@@ -169,7 +185,7 @@ dcvdb::Settings read_settings(const dc_init_args *args, const std::string &label
         char path[4096];
         dc_status st = host->resolve_path(host, filename.c_str(), path, sizeof path);
         if (st == DC_ERROR_IO)
-            throw dcvdb::Error(DC_ERROR_IO, label + ": file '" + filename + "' not found");
+            throw dcvdb::Error(DC_ERROR_IO, label + ": file '" + filename + "' " + why_unresolved(filename));
         if (st != DC_OK)
             throw dcvdb::Error(st, label + ": cannot resolve file name '" + filename + "'");
         s.filename = path;
