@@ -700,6 +700,149 @@ static void test_furnace(void **state)
     }
 }
 
+/*==== A plane-parallel slab, order by order ==================================
+ *
+ * Reflection of a collimated beam at normal incidence by a homogeneous,
+ * isotropically scattering slab of optical thickness TAU (sigma_t = 1),
+ * seen straight back along the beam: the orders of scattering by a
+ * quadrature of the plane-parallel transport equation, independent of the
+ * library. With J_n(t) the source of order n at optical depth t (radiance
+ * scattered per unit length),
+ *   J_1(t) = w E / (4 pi) e^-t,
+ *   J_n+1(t) = (w / 2) int_0^TAU J_n(t') E1(|t - t'|) dt',
+ *   I_n = int_0^TAU J_n(t) e^-t dt,
+ * E1 the exponential integral. J is taken constant on N cells; the kernel's
+ * cell integrals are exact (in E3), so its log singularity costs nothing. */
+#define SLAB_TAU 1.0
+#define SLAB_ALBEDO 0.8
+#define SLAB_CELLS 1000
+
+/* E_n(x) for n = 1, 2, 3 and x >= 0 (E1(0) is not used). */
+static void expint123(double x, double out[3])
+{
+    if (x == 0.0) {
+        out[0] = INFINITY, out[1] = 1.0, out[2] = 0.5;
+        return;
+    }
+    double e1;
+    if (x < 1.0) { /* -gamma - ln x - sum (-x)^k / (k k!) */
+        double sum = 0.0, term = 1.0;
+        for (int k = 1; k < 40; ++k) {
+            term *= -x / k;
+            sum += term / k;
+        }
+        e1 = -0.57721566490153286061 - log(x) - sum;
+    } else { /* continued fraction (modified Lentz) */
+        double b = x + 1.0, c = 1e300, d = 1.0 / b, h = d;
+        for (int i = 1; i < 300; ++i) {
+            const double a = -(double)i * i;
+            b += 2.0;
+            d = 1.0 / (a * d + b);
+            c = b + a / c;
+            const double del = c * d;
+            h *= del;
+            if (fabs(del - 1.0) < 1e-16) break;
+        }
+        e1 = h * exp(-x);
+    }
+    out[0] = e1;
+    out[1] = exp(-x) - x * e1;           /* E2 = e^-x - x E1 */
+    out[2] = 0.5 * (exp(-x) - x * out[1]); /* E3 = (e^-x - x E2) / 2 */
+}
+
+static double expint3(double x)
+{
+    double e[3];
+    expint123(x, e);
+    return e[2];
+}
+
+/* orders[n - 1] = I_n / E for n = 1 .. count; the sum of all orders (the
+ * series iterated until a term is below 1e-12 of it) in *all. */
+static void slab_orders(int count, double *orders, double *all)
+{
+    enum { N = SLAB_CELLS };
+    const double h = SLAB_TAU / N, w = SLAB_ALBEDO;
+    static double kernel[N], J[N], next[N], escape[N];
+    /* kernel[d]: (1/h) double integral of E1(|t - t'|) over two cells d apart. */
+    kernel[0] = (2.0 * h + 2.0 * expint3(h) - 1.0) / h;
+    for (int d = 1; d < N; ++d)
+        kernel[d] = (expint3((d - 1) * h) - 2.0 * expint3(d * h) + expint3((d + 1) * h)) / h;
+    for (int i = 0; i < N; ++i) {
+        escape[i] = exp(-i * h) - exp(-(i + 1) * h); /* int over the cell of e^-t */
+        J[i] = w / (4.0 * PI) * escape[i] / h;        /* the cell mean of J_1 */
+    }
+    *all = 0.0;
+    for (int n = 1; n < 10000; ++n) {
+        double I = 0.0;
+        for (int i = 0; i < N; ++i) I += J[i] * escape[i];
+        if (n <= count) orders[n - 1] = I;
+        *all += I;
+        if (n > count && I < 1e-12 * *all) break;
+        for (int i = 0; i < N; ++i) {
+            double sum = 0.0;
+            for (int j = 0; j < N; ++j) sum += kernel[i > j ? i - j : j - i] * J[j];
+            next[i] = 0.5 * w * sum;
+        }
+        memcpy(J, next, sizeof J);
+    }
+}
+
+/* A slab 40 mean free paths wide (paths that leave its sides are lost: far
+ * fewer than 1e-6 of them), the beam and the orthographic camera along +z.
+ * max_bounces b renders orders 1 .. b + 1; roulette from roulette_depth. */
+static void render_slab_orders(const char *name, const char *estimator, int max_bounces,
+                               int roulette_depth, int spp, pixel_stats *st)
+{
+    char json[4096];
+    snprintf(json, sizeof json,
+             "{" ORTHO_CAMERA("left")
+             "\"film\": {\"width\": 32, \"height\": 32, \"samples\": %d, \"seed\": 5},"
+             "\"integrator\": {\"estimator\": \"%s\", \"max_bounces\": %d, \"roulette_depth\": %d,"
+             "  \"light_samples\": 2},"
+             "\"lights\": [{\"type\": \"distant\", \"direction\": [0, 0, 1], \"irradiance\": 1}],"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
+             "  \"sigma_s\": %g, \"sigma_a\": %g, \"lower\": [-20, -20, 0], \"upper\": [20, 20, %g]}}]}",
+             spp, estimator, max_bounces, roulette_depth, SLAB_ALBEDO, 1.0 - SLAB_ALBEDO, SLAB_TAU);
+    render_scene(name, json, NULL);
+    exr_image img;
+    read_render(name, &img);
+    image_stats(&img, st);
+    free(img.rgba);
+}
+
+/* Russian roulette on path throughput against the quadrature: orders 1-4
+ * with roulette from the second bounce (a hard cap at 3 bounces), and all
+ * orders (cap 1024), for the decoupled record and for free flight. */
+static void test_slab_orders_with_roulette(void **state)
+{
+    (void)state;
+    double orders[4], all;
+    slab_orders(4, orders, &all);
+    const double four = orders[0] + orders[1] + orders[2] + orders[3];
+    print_message("slab quadrature: orders %.6f %.6f %.6f %.6f, all %.6f\n", orders[0], orders[1],
+                  orders[2], orders[3], all);
+    /* The quadrature's own check: the first order in closed form. */
+    const double single = SLAB_ALBEDO / (4.0 * PI) * (1.0 - exp(-2.0 * SLAB_TAU)) / 2.0;
+    assert_true(fabs(orders[0] - single) < 1e-6 * single); /* cells: O(h^2) */
+    static const struct {
+        const char *estimator;
+        int max_bounces, spp;
+    } runs[] = {{"decoupled", 3, 16}, {"decoupled", 1024, 16}, {"reference", 1024, 48}};
+    for (size_t r = 0; r < sizeof runs / sizeof runs[0]; ++r) {
+        pixel_stats st;
+        render_slab_orders("slab_orders", runs[r].estimator, runs[r].max_bounces, 2, runs[r].spp, &st);
+        const double want = runs[r].max_bounces == 3 ? four : all;
+        for (int c = 0; c < 3; ++c) {
+            const double z = (st.mean[c] - want) / st.stderr_[c];
+            print_message("%-9s max_bounces %4d channel %d: %.6f +- %.6f, quadrature %.6f (%+.2f SE)\n",
+                          runs[r].estimator, runs[r].max_bounces, c, st.mean[c], st.stderr_[c], want, z);
+            assert_true(st.stderr_[c] < 0.01 * want); /* teeth: order 4 alone is 6% of it */
+            assert_true(fabs(z) < 4.5);
+        }
+    }
+}
+
 /* The same furnace with the indirect rays found by free flight and lit by
  * one light sample each (free_flight_depth), and roulette from the second
  * bounce: unbiased paths of every order. */
@@ -1196,6 +1339,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_estimators_single_scattering),
         cmocka_unit_test(test_multiple_scattering_adds_light),
         cmocka_unit_test(test_furnace),
+        cmocka_unit_test(test_slab_orders_with_roulette),
         cmocka_unit_test(test_furnace_free_flight),
         cmocka_unit_test(test_furnace_split),
         cmocka_unit_test(test_furnace_reference),
