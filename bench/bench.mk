@@ -35,7 +35,7 @@ BENCH_TEST_OBJS := $(patsubst bench/%.c,$(BENCH_TEST_DIR)/%.o,$(filter-out bench
                    bench/test_harness.c)
 
 BENCH_LIB_CFLAGS := $(CSTD) $(WARN) $(BENCH_OPT) $(LIB_FP) -DDC_BUILDING_LIB -D_XOPEN_SOURCE=700 \
-                    -Iinclude -I$(BENCH_LIB_DIR) -Iplugins/homogeneous
+                    -Iinclude -I$(BENCH_LIB_DIR) -Iplugins/homogeneous -Iplugins/common
 BENCH_CFLAGS     := $(CSTD) $(WARN) $(BENCH_OPT) -D_XOPEN_SOURCE=700 -Iinclude -pthread
 
 DEPS_PACKAGES += python3-matplotlib
