@@ -20,17 +20,19 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: dcbench --data DIR --plugins DIR --out DIR [options]\n"
             "  --data DIR       folder holding vdb/wdas_cloud_sixteenth.vdb and vdb/smoke.vdb\n"
-            "  --plugins DIR    folder holding vdb.so\n"
+            "  --plugins DIR    folder holding vdb.so and noise.so\n"
             "  --out DIR        results.csv, cached references, scratch files\n"
             "  --dcrender FILE  the host renderer, for the threads section (optional)\n"
             "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads\n"
-            "  --regimes IDS    equal-error regimes to run (default abcd)\n"
+            "  --regimes IDS    equal-error regimes to run (default abcde)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
             "  --guide-points K light-guide points of the guided decoupled sweep (default 16;\n"
             "                   0 sweeps the plain sigma_s T pdf only)\n"
             "  --estimators LIST equal-error sweeps to run, a comma-separated subset of\n"
-            "                   decoupled,decoupled_guided,brute_force,tracking (default all;\n"
-            "                   speed-ups need brute_force)\n"
+            "                   decoupled,decoupled_equiangular,decoupled_mis,decoupled_guided,\n"
+            "                   brute_force,tracking (default all; speed-ups need brute_force,\n"
+            "                   the equiangular ratio decoupled and decoupled_equiangular;\n"
+            "                   decoupled_mis runs only where a regime has a sphere light)\n"
             "  --guide-rate R   step rate of the guide's shadow rays relative to the shadow\n"
             "                   step rate, (0, 1] (default 0.25)\n"
             "  --quick          smaller sweeps: checks the harness, not the library\n");
@@ -51,7 +53,7 @@ int main(int argc, char **argv)
     bench_options opt;
     memset(&opt, 0, sizeof opt);
     opt.threads = 2;
-    opt.regimes = "abcd";
+    opt.regimes = "abcde";
     opt.guide_points = 16;
     opt.guide_rate = 0.25f;
     const char *sections = NULL;

@@ -33,6 +33,7 @@ static void cache_key(const regime *g, const scene *sc, double ref_noise, double
     digest(&h, &m->density, sizeof m->density);
     digest(&h, &m->albedo, sizeof m->albedo);
     digest(&h, &m->g, sizeof m->g);
+    digest(&h, &m->fog, sizeof m->fog);
     digest(&h, &sc->cam, sizeof sc->cam);
     digest(&h, &sc->lights.count, sizeof sc->lights.count);
     digest(&h, sc->lights.lights, (size_t)sc->lights.count * sizeof sc->lights.lights[0]);
@@ -42,6 +43,8 @@ static void cache_key(const regime *g, const scene *sc, double ref_noise, double
     digest(&h, film, sizeof film);
     const float rates[2] = {g->ref_rate, g->indirect_factor};
     digest(&h, rates, sizeof rates);
+    const int technique = (int)g->ref_distance;
+    digest(&h, &technique, sizeof technique);
     snprintf(key, size, "%s %dx%d ref_rate=%g L=%u bounces=%d noise=%g/%g digest=%016llx", g->name, g->width,
              g->height, (double)g->ref_rate, (unsigned)g->ref_L, g->max_bounces, ref_noise, check_noise,
              (unsigned long long)h);
@@ -146,6 +149,7 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
         rs.step_rate = g->ref_rate;
         rs.indirect_rate = g->ref_rate * g->indirect_factor;
         rs.light_samples = g->ref_L;
+        rs.distance_sampling = g->ref_distance;
         rs.pixel_center = g->pixel_center;
         rs.max_bounces = g->max_bounces;
         if (!build(g, sc, opt->threads, &rs, REF_SEED, ref_noise, REF_MAX_SECONDS, "reference", &gt->ref,

@@ -19,8 +19,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-COLOURS = {"brute_force": "#c0392b", "decoupled": "#2471a3", "decoupled_guided": "#8e44ad",
-           "tracking": "#7d8c2e"}
+COLOURS = {"brute_force": "#c0392b", "decoupled": "#2471a3", "decoupled_equiangular": "#17a589",
+           "decoupled_mis": "#d68910", "decoupled_guided": "#8e44ad", "tracking": "#7d8c2e"}
 LEVELS = (0.10, 0.03, 0.01)
 
 
@@ -97,7 +97,8 @@ def plot_equal_error(rows, out_dir):
             key = (r["estimator"], r["N"], r["L"], r["step_rate"], r["jitter"], r["rpp"])
             checkpoints.setdefault(key, {})[r["metric"]] = float(r["value"])
         fig, ax = plt.subplots(figsize=(6.0, 4.2))
-        for est in ("brute_force", "decoupled", "decoupled_guided", "tracking"):
+        for est in ("brute_force", "decoupled", "decoupled_equiangular", "decoupled_mis", "decoupled_guided",
+                    "tracking"):
             pts = [(v["time_s"], v["rmse"]) for k, v in checkpoints.items()
                    if k[0] == est and "time_s" in v and "rmse" in v and v["rmse"] > 0]
             if not pts:

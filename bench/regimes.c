@@ -8,7 +8,11 @@
  *     spherical light, 64+ rays per pixel, secondary segments marched at
  *     half the camera step rate;
  * (d) smoke.vdb made dense (most camera rays see optical depth > 10), one
- *     spherical light, 16+ rays per pixel.
+ *     spherical light, 16+ rays per pixel;
+ * (e) "lamp in fog": a noise cloud in a box of thin homogeneous fog, lit by
+ *     a point lamp and a narrow spot light inside the fog (a bright halo
+ *     round the lamp, god rays, the spot's beam), camera outside the fog,
+ *     16+ rays per pixel over the pixel's area.
  *
  * Reference step rates: the cloud's mean is within 0.1% of the unbiased
  * estimator's at rate 2 (0.02% at 4); the dense smoke needs rate 8 (its
@@ -45,19 +49,24 @@ static void stage_d(scene *sc, float aspect)
     stage_one_sphere(sc);
 }
 
+static void stage_e(scene *sc, float aspect) { stage_lamp_in_fog(sc, aspect); }
+
 static const regime regimes[] = {
     {'a', "a_cloud_point", "WDAS cloud, one point light, 1 ray per pixel centre",
-     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 1}, stage_a, 32, 32, 1, 1, 1, 0, 1.0f, 4.0f, 32, 0.003, 0.01,
-     {0.25f, 0.5f, 1, 2, 4}, 5, {1}, 1, {0.125f, 0.25f, 0.5f, 1, 2, 4}, 6},
+     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 1, 0.0f}, stage_a, 32, 32, 1, 1, 1, 0, 1.0f, 4.0f, 32, 0.003, 0.01,
+     {0.25f, 0.5f, 1, 2, 4}, 5, {1}, 1, {0.125f, 0.25f, 0.5f, 1, 2, 4}, 6, DC_DISTANCE_SCATTER},
     {'b', "b_cloud_eight_lights", "WDAS cloud, 8 coloured sphere lights, 16+ rays per pixel",
-     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 1}, stage_b, 16, 16, 0, 16, 0, 0, 1.0f, 2.0f, 16, 0.004, 0.015,
-     {0.25f, 0.5f, 1, 2}, 4, {1, 4, 16}, 3, {0.125f, 0.25f, 0.5f, 1}, 4},
+     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 1, 0.0f}, stage_b, 16, 16, 0, 16, 0, 0, 1.0f, 2.0f, 16, 0.004, 0.015,
+     {0.25f, 0.5f, 1, 2}, 4, {1, 4, 16}, 3, {0.125f, 0.25f, 0.5f, 1}, 4, DC_DISTANCE_SCATTER},
     {'c', "c_cloud_multiple", "WDAS cloud, multiple scattering (4 bounces), 1 sphere light, 64+ rays per pixel",
-     {MEDIUM_CLOUD, 0, 0.05f, 0.95f, 0.3f, 0, NULL, 1}, stage_c, 12, 12, 0, 64, 0, 4, 0.5f, 2.0f, 8, 0.004, 0.015,
-     {0.25f, 0.5f, 1}, 3, {1, 4}, 2, {0.125f, 0.25f, 0.5f}, 3},
+     {MEDIUM_CLOUD, 0, 0.05f, 0.95f, 0.3f, 0, NULL, 1, 0.0f}, stage_c, 12, 12, 0, 64, 0, 4, 0.5f, 2.0f, 8, 0.004, 0.015,
+     {0.25f, 0.5f, 1}, 3, {1, 4}, 2, {0.125f, 0.25f, 0.5f}, 3, DC_DISTANCE_SCATTER},
     {'d', "d_dense_smoke", "smoke.vdb, optical depth > 10, 1 sphere light, 16+ rays per pixel",
-     {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 1}, stage_d, 12, 16, 0, 16, 0, 0, 1.0f, 8.0f, 16, 0.004, 0.03,
-     {1, 2, 4}, 3, {4, 16}, 2, {1, 2, 4}, 3},
+     {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 1, 0.0f}, stage_d, 12, 16, 0, 16, 0, 0, 1.0f, 8.0f, 16, 0.004, 0.03,
+     {1, 2, 4}, 3, {4, 16}, 2, {1, 2, 4}, 3, DC_DISTANCE_SCATTER},
+    {'e', "e_lamp_in_fog", "noise cloud in thin fog, a point lamp and a narrow spot in the fog, 16+ rays per pixel",
+     {MEDIUM_FOG_CLOUD, 0, 6.0f, 0.9f, 0.3f, 0, NULL, 0, 0.08f}, stage_e, 24, 16, 0, 16, 0, 0, 1.0f, 2.0f, 16, 0.0025,
+     0.015, {0.25f, 0.5f, 1, 2}, 4, {1, 4, 16}, 3, {0.25f, 0.5f, 1, 2}, 4, DC_DISTANCE_EQUIANGULAR},
 };
 
 const regime *regime_find(char id)

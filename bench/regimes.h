@@ -1,5 +1,5 @@
 /*
- * regimes.h - the four equal-error regimes: a medium, its staging, an image
+ * regimes.h - the five equal-error regimes: a medium, its staging, an image
  * size, how camera rays are placed, the scattering order, and the minimum
  * camera rays per pixel.
  */
@@ -11,7 +11,7 @@
 #include "scene.h"
 
 typedef struct regime {
-    char id;            /* 'a' .. 'd' */
+    char id;            /* 'a' .. 'e' */
     const char *name;   /* for files and the CSV */
     const char *title;  /* one line for the table */
     scene_options medium;
@@ -38,6 +38,9 @@ typedef struct regime {
     int L_count;
     float brute_rates[6];
     int brute_rate_count;
+    /* The reference's distance technique (regime e: equiangular MIS, which
+     * is unbiased like sigma_s T and far less noisy next to its lamps). */
+    dc_distance_sampling ref_distance;
 } regime;
 
 /*! regime_find() : the regime with this id, or NULL. */

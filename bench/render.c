@@ -39,6 +39,8 @@ void render_settings_init(render_settings *rs)
     rs->jitter = DC_JITTER_PER_STEP;
     rs->guide_points = 0;
     rs->guide_step_rate = 0.25f;
+    rs->light_mis = 0;
+    rs->distance_sampling = DC_DISTANCE_SCATTER;
 }
 
 dc_status renderer_create(renderer *r, const scene *sc, int threads)
@@ -87,8 +89,13 @@ dc_status render_sample(const renderer *r, int tid, const render_settings *rs, c
     eo.light_samples = rs->light_samples;
     eo.guide_points = rs->guide_points;
     eo.guide_step_rate = rs->guide_step_rate;
-    eo.light = lights_sample;
+    /* Brute force and tracking always sample lights alone (as the 0.1
+     * callback did); MIS and equiangular distances are decoupled options. */
+    const int decoupled = rs->estimator == DC_ESTIMATOR_DECOUPLED;
+    eo.light_sample = lights_sample;
+    eo.light_pdf = decoupled && rs->light_mis ? lights_pdf : NULL;
     eo.light_user = (void *)&sc->lights;
+    eo.distance_sampling = decoupled ? rs->distance_sampling : DC_DISTANCE_SCATTER;
 
     float throughput[3] = {1, 1, 1};
     dc_ray ray = *camera_ray;

@@ -26,11 +26,16 @@ typedef struct render_settings {
     int pixel_center;       /* 1: every camera ray through its pixel centre */
     uint32_t guide_points;  /* decoupled: light-guide points K, 0 = plain sigma_s T pdf */
     float guide_step_rate;  /* decoupled: the guide's shadow step rate relative to step_rate */
+    int light_mis;          /* decoupled: also light each point by a phase-sampled direction that
+                               reaches a sphere light (lights_pdf), power heuristic */
+    dc_distance_sampling distance_sampling; /* decoupled: sigma_s T alone, or one-sample MIS with
+                                               equiangular sampling toward the light sample */
 } render_settings;
 
 /*! render_settings_init() : decoupled, rate 1, L 1, per-step jitter,
  *  single scattering, random positions in the pixel, no light guide
- *  (guide step rate at the library's default). */
+ *  (guide step rate at the library's default), light sampling alone (no
+ *  MIS with phase sampling), distances from sigma_s T alone. */
 void render_settings_init(render_settings *rs);
 
 /* Per-thread buffers for rendering one scene, kept warm across passes. */

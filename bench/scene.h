@@ -14,7 +14,7 @@
 /* Where the benchmark finds its inputs and puts its outputs. */
 typedef struct bench_paths {
     const char *data_dir;   /* holds vdb/wdas_cloud_sixteenth.vdb, vdb/smoke.vdb */
-    const char *plugin_dir; /* holds vdb.so */
+    const char *plugin_dir; /* holds vdb.so and noise.so */
     const char *out_dir;    /* results, plots, cached references */
     const char *dcrender;   /* the host renderer, for the threads section */
 } bench_paths;
@@ -23,8 +23,18 @@ typedef enum medium_kind {
     MEDIUM_DENSE,       /* "bench_dense": fixed step count, every step scatters */
     MEDIUM_CLOUD,       /* the WDAS cloud (1/16 resolution) through vdb.so */
     MEDIUM_SMOKE,       /* smoke.vdb through vdb.so */
-    MEDIUM_HOMOGENEOUS  /* the built-in constant medium */
+    MEDIUM_HOMOGENEOUS, /* the built-in constant medium */
+    MEDIUM_FOG_CLOUD    /* two volumes: a noise cloud (noise.so) inside a box of thin
+                           homogeneous fog (scene.c gives their shapes) */
 } medium_kind;
+
+/* The fog-cloud medium: a noise sphere of this radius at the origin
+ * (fractal noise of FOG_CLOUD_OCTAVES octaves), inside the fog box
+ * [FOG_LOWER, FOG_UPPER]. */
+#define FOG_CLOUD_RADIUS 1.0f
+#define FOG_CLOUD_OCTAVES 4
+#define FOG_LOWER_XYZ {-3.0f, -1.6f, -2.5f}
+#define FOG_UPPER_XYZ {3.0f, 2.4f, 2.5f}
 
 typedef struct scene_options {
     medium_kind medium;
@@ -34,12 +44,14 @@ typedef struct scene_options {
     float g;                    /* vdb and homogeneous */
     int timed;                  /* wrap the shader in the timing shim */
     const dc_allocator *allocator; /* NULL: the library's default */
-    int own_instance;           /* also instantiate the shader outside the context */
+    int own_instance;           /* also instantiate the shader outside the context
+                                   (one-volume media only) */
+    float fog;                  /* fog-cloud: the fog's extinction (density is the cloud's) */
 } scene_options;
 
 typedef struct scene {
     dc_context *ctx;
-    const dc_shader_desc *inner; /* the medium's shader */
+    const dc_shader_desc *inner; /* the medium's shader (fog-cloud: the cloud's) */
     timed_shader timed;          /* in use when options.timed */
     shader_instance own;         /* when options.own_instance */
     int has_own;

@@ -1,6 +1,6 @@
 /*
  * section_equal_error.c - the time each estimator needs to reach a relative
- * RMSE of 10%, 3% and 1% in four regimes, with the configuration that got
+ * RMSE of 10%, 3% and 1% in five regimes, with the configuration that got
  * there first, against a cached reference (ground_truth.h).
  *
  * Times are thread CPU seconds of single-threaded renders (opt->threads
@@ -19,13 +19,24 @@
 #include "sections.h"
 #include "sweep.h"
 
-/* Decoupled marching is swept twice, with the plain sigma_s T distance pdf
- * and with the light guide (dc_estimate_options.guide_points), each on a
- * budget of its own; the speed-up is that of the faster of the two. */
-enum { EST_DECOUPLED, EST_GUIDED, EST_BRUTE, EST_TRACKING, EST_COUNT };
-static const char *const est_names[EST_COUNT] = {"decoupled", "decoupled_guided", "brute_force", "tracking"};
+/* Decoupled marching is swept in several variants, each over the same grid
+ * and on a budget of its own, so that each is searched as well as the
+ * plain one: the plain sigma_s T distance pdf with light sampling alone
+ * (what earlier runs measured), equiangular distances combined with it by
+ * one-sample MIS (dc_estimate_options.distance_sampling), light sampling
+ * combined with phase sampling by MIS (light_pdf; only where a regime has
+ * a light that is not a delta light), and the light guide (guide_points).
+ * The speed-up over brute force is that of the fastest variant. Brute
+ * force and tracking sample lights alone, as before. */
+enum { EST_DECOUPLED, EST_EQUIANGULAR, EST_MIS, EST_GUIDED, EST_BRUTE, EST_TRACKING, EST_COUNT };
+static const char *const est_names[EST_COUNT] = {"decoupled",        "decoupled_equiangular", "decoupled_mis",
+                                                 "decoupled_guided", "brute_force",           "tracking"};
+static const char *const est_short[EST_COUNT] = {"plain", "equiangular", "mis", "guided", "brute", "tracking"};
 static const dc_estimator est_kind[EST_COUNT] = {DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_DECOUPLED,
+                                                 DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_DECOUPLED,
                                                  DC_ESTIMATOR_BRUTE_FORCE, DC_ESTIMATOR_REFERENCE};
+
+static int is_decoupled(int e) { return e == EST_DECOUPLED || e == EST_EQUIANGULAR || e == EST_MIS || e == EST_GUIDED; }
 
 /* What the medium looks like to the camera at step rate 1. */
 typedef struct medium_facts {
@@ -86,6 +97,8 @@ static void add_chains(const bench_options *opt, const regime *g, int est, sweep
         rs.guide_points = (uint32_t)opt->guide_points;
         rs.guide_step_rate = opt->guide_rate;
     }
+    if (est == EST_EQUIANGULAR) rs.distance_sampling = DC_DISTANCE_EQUIANGULAR;
+    if (est == EST_MIS) rs.light_mis = 1;
     if (est == EST_TRACKING) {
         sweep_add(s, &rs, 0);
         return;
@@ -117,7 +130,7 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
         k.step_rate = c->rs.step_rate;
         k.jitter = jitter_name(c->rs.jitter);
     }
-    if (est == EST_DECOUPLED || est == EST_GUIDED) k.L = L;
+    if (is_decoupled(est)) k.L = L;
     k.rpp = rpp;
     return k;
 }
@@ -125,7 +138,7 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
 static void print_level(const regime *g, int est, const sweep *s, int l, const level_time *brute)
 {
     const level_time *t = &s->best[l];
-    printf("%4.0f%%  %-16s", 100.0 * sweep_levels[l], est_names[est]);
+    printf("%4.0f%%  %-21s", 100.0 * sweep_levels[l], est_names[est]);
     if (t->chain < 0 || !isfinite(t->seconds)) {
         printf(" %9s   (not reached: every configuration stopped on bias or budget)\n", "-");
         return;
@@ -133,7 +146,7 @@ static void print_level(const regime *g, int est, const sweep *s, int l, const l
     const chain *c = &s->chains[t->chain];
     printf(" %s%8.3g", t->extrapolated ? "~" : " ", t->seconds);
     if (est == EST_TRACKING) printf(" %6s %4s %-8s", "-", "-", "-");
-    else if (est == EST_DECOUPLED || est == EST_GUIDED) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
+    else if (is_decoupled(est)) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
     else printf(" %6g %4s %-8s", (double)c->rs.step_rate, "-", jitter_name(c->rs.jitter));
     printf(" %7.0f", g->fixed_rpp ? 1.0 : t->rpp);
     if (est != EST_BRUTE && brute->chain >= 0 && isfinite(brute->seconds))
@@ -150,6 +163,24 @@ static int wants_estimator(const bench_options *opt, int e)
     for (const char *p = opt->estimators; (p = strstr(p, name)); p += n)
         if ((p == opt->estimators || p[-1] == ',') && (p[n] == ',' || p[n] == '\0')) return 1;
     return 0;
+}
+
+/* Whether sweep e runs in this regime: the guided sweep needs guide
+ * points, the light/phase MIS sweep a light that is not a delta light. */
+static int runs_sweep(const bench_options *opt, const scene *sc, int e)
+{
+    if (e == EST_GUIDED && opt->guide_points == 0) return 0;
+    if (e == EST_MIS && !light_set_has_area(&sc->lights)) return 0;
+    return wants_estimator(opt, e);
+}
+
+/* a reached its level sooner than b (measured beats extrapolated). */
+static int faster(const level_time *a, const level_time *b)
+{
+    if (a->chain < 0) return 0;
+    if (b->chain < 0) return 1;
+    if (a->extrapolated != b->extrapolated) return a->extrapolated < b->extrapolated;
+    return a->seconds < b->seconds;
 }
 
 static int run_regime(const bench_options *opt, results *res, const regime *g)
@@ -190,12 +221,11 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
     static sweep sweeps[EST_COUNT];
     for (int e = 0; e < EST_COUNT; ++e) {
         sweep *s = &sweeps[e];
-        if ((e == EST_GUIDED && opt->guide_points == 0) || !wants_estimator(opt, e)) {
-            memset(s, 0, sizeof *s);
+        memset(s, 0, sizeof *s);
+        if (!runs_sweep(opt, &sc, e)) {
             for (int l = 0; l < SWEEP_LEVELS; ++l) s->best[l] = (level_time){INFINITY, 0, -1, 0.0, 0};
             continue;
         }
-        memset(s, 0, sizeof *s);
         s->g = g;
         s->sc = &sc;
         s->ref = &gt.ref;
@@ -219,52 +249,74 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         fprintf(stderr, "dcbench: %s %s: %d configurations, %.1f CPU s\n", g->name, est_names[e], s->count,
                 s->spent);
     }
-    if (opt->guide_points > 0)
+    if (runs_sweep(opt, &sc, EST_GUIDED))
         printf("decoupled_guided: light guide of %d points, guide shadow rays at %g of the shadow step rate\n",
                opt->guide_points, (double)opt->guide_rate);
-    printf("level estimator           CPU s   rate    L jitter       rpp   brute/this\n");
+    printf("level estimator                CPU s   rate    L jitter       rpp   brute/this\n");
     for (int l = 0; l < SWEEP_LEVELS; ++l) {
+        const double pct = 100.0 * sweep_levels[l];
         for (int e = 0; e < EST_COUNT; ++e) {
-            if ((e == EST_GUIDED && opt->guide_points == 0) || !wants_estimator(opt, e)) continue;
+            if (!runs_sweep(opt, &sc, e)) continue;
             print_level(g, e, &sweeps[e], l, &sweeps[EST_BRUTE].best[l]);
             const level_time *t = &sweeps[e].best[l];
             char metric[64];
-            snprintf(metric, sizeof metric, "time_to_%.0fpct", 100 * sweep_levels[l]);
+            snprintf(metric, sizeof metric, "time_to_%.0fpct", pct);
             if (t->chain >= 0) {
                 row_key key = chain_key(g, e, &sweeps[e].chains[t->chain], t->rpp, t->L);
                 results_row(res, &key, metric, t->seconds);
-                snprintf(metric, sizeof metric, "extrapolated_%.0fpct", 100 * sweep_levels[l]);
+                snprintf(metric, sizeof metric, "extrapolated_%.0fpct", pct);
                 results_row(res, &key, metric, t->extrapolated);
             }
         }
-        /* The faster of plain and guided decoupled marching (measured beats
-         * extrapolated). */
+        /* The fastest decoupled variant (measured beats extrapolated). */
         const level_time *b = &sweeps[EST_BRUTE].best[l], *d = &sweeps[EST_DECOUPLED].best[l];
-        const level_time *gd = &sweeps[EST_GUIDED].best[l];
-        int used_guide = 0;
-        if (gd->chain >= 0 &&
-            (d->chain < 0 || (gd->extrapolated < d->extrapolated) ||
-             (gd->extrapolated == d->extrapolated && gd->seconds < d->seconds))) {
-            d = gd;
-            used_guide = 1;
-        }
+        int best = EST_DECOUPLED;
+        for (int e = EST_EQUIANGULAR; e <= EST_GUIDED; ++e)
+            if (faster(&sweeps[e].best[l], d)) {
+                d = &sweeps[e].best[l];
+                best = e;
+            }
         const double speedup = b->chain >= 0 && d->chain >= 0 ? b->seconds / d->seconds : NAN;
         if (d->chain >= 0)
-            printf("%4.0f%%  best decoupled: %s (%s%.3g s)%s\n", 100.0 * sweep_levels[l],
-                   used_guide ? "guided" : "plain", d->extrapolated ? "~" : "", d->seconds,
-                   isfinite(speedup) ? "" : ", brute force not reached");
+            printf("%4.0f%%  best decoupled: %s (%s%.3g s)%s\n", pct, est_short[best], d->extrapolated ? "~" : "",
+                   d->seconds, isfinite(speedup) ? "" : ", brute force not reached");
         row_key sk = row_key_empty("equal_error", g->name, "decoupled");
         char metric[64];
-        snprintf(metric, sizeof metric, "speedup_%.0fpct", 100 * sweep_levels[l]);
+        snprintf(metric, sizeof metric, "speedup_%.0fpct", pct);
         results_row(res, &sk, metric, speedup);
-        snprintf(metric, sizeof metric, "guided_best_%.0fpct", 100 * sweep_levels[l]);
-        results_row(res, &sk, metric, used_guide);
+        snprintf(metric, sizeof metric, "guided_best_%.0fpct", pct);
+        results_row(res, &sk, metric, best == EST_GUIDED);
+        snprintf(metric, sizeof metric, "best_variant_%.0fpct", pct);
+        results_row(res, &sk, metric, best);
+        /* Each technique against the plain sweep (time of plain / time of
+         * the variant: above 1, the variant is faster). */
+        const level_time *plain = &sweeps[EST_DECOUPLED].best[l];
+        double vs_sigma = NAN;
+        for (int e = EST_EQUIANGULAR; e <= EST_MIS; ++e) {
+            const level_time *v = &sweeps[e].best[l];
+            if (!runs_sweep(opt, &sc, e) || plain->chain < 0 || v->chain < 0) continue;
+            const double ratio = plain->seconds / v->seconds;
+            const int guess = plain->extrapolated || v->extrapolated;
+            printf("%4.0f%%  %s against plain sigma_s T light sampling: %s%.2fx\n", pct,
+                   e == EST_EQUIANGULAR ? "equiangular MIS distances" : "light/phase MIS", guess ? "~" : "", ratio);
+            snprintf(metric, sizeof metric, "%s_vs_plain_%.0fpct", est_short[e], pct);
+            results_row(res, &sk, metric, ratio);
+            if (e == EST_EQUIANGULAR) vs_sigma = ratio;
+        }
         const int want = (g->id == 'a' && l <= 1) || (g->id != 'a' && l == 1);
         if (want) {
-            snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, 100 * sweep_levels[l]);
+            snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, pct);
             results_summary(res, metric, speedup);
             if (b->extrapolated || d->extrapolated) {
-                snprintf(metric, sizeof metric, "%c_%.0fpct", g->id, 100 * sweep_levels[l]);
+                snprintf(metric, sizeof metric, "%c_%.0fpct", g->id, pct);
+                results_note_extrapolated(res, metric);
+            }
+        }
+        if (l == 1 && runs_sweep(opt, &sc, EST_EQUIANGULAR) && runs_sweep(opt, &sc, EST_DECOUPLED)) {
+            snprintf(metric, sizeof metric, "speedup_%c_vs_sigma_%.0fpct", g->id, pct);
+            results_summary(res, metric, vs_sigma);
+            if (sweeps[EST_DECOUPLED].best[l].extrapolated || sweeps[EST_EQUIANGULAR].best[l].extrapolated) {
+                snprintf(metric, sizeof metric, "%c_vs_sigma_%.0fpct", g->id, pct);
                 results_note_extrapolated(res, metric);
             }
         }
@@ -284,7 +336,7 @@ int section_equal_error(const bench_options *opt, results *res)
     for (const char *id = opt->regimes; *id; ++id) {
         const regime *g = regime_find(*id);
         if (!g) {
-            fprintf(stderr, "dcbench: no equal-error regime '%c' (they are a, b, c, d)\n", *id);
+            fprintf(stderr, "dcbench: no equal-error regime '%c' (they are a, b, c, d, e)\n", *id);
             return 1;
         }
         bad |= run_regime(opt, res, g);

@@ -14,7 +14,7 @@ typedef struct bench_options {
     bench_paths paths;
     int quick;          /* smaller sweeps, for a fast check of the harness */
     int threads;        /* threads used to build references */
-    const char *regimes; /* equal-error regimes to run, e.g. "abcd" */
+    const char *regimes; /* equal-error regimes to run, e.g. "abcde" */
     int guide_points;    /* K of the guided decoupled sweep; 0 skips that sweep */
     float guide_rate;    /* its guide step rate (relative to the shadow step rate) */
     const char *estimators; /* equal-error sweeps to run (comma-separated names); NULL: all */

@@ -97,3 +97,31 @@ void stage_smoke_base(scene *sc, float aspect)
     const float pos[3] = {at[0], at[1], sc->lower[2] - 2.0f * e[2]}, up[3] = {0, 1, 0};
     camera_look_at(&sc->cam, 0, pos, at, up, 16.0f, aspect);
 }
+
+/* Where the lamp sits: above the top edge of the frame by this share of
+ * the frame's half height (half a pixel of a frame 16 pixels high). A lamp
+ * inside the frame would give its pixel infinite variance with every
+ * estimator (the in-scattered radiance of a ray passing a point light at
+ * distance D grows as 1/D, and the square of 1/D is not integrable over
+ * the pixel's area; sampling distances by sigma_s T or by steps makes it
+ * worse, 1/D^3 per ray), so it sits just outside. */
+#define LAMP_MARGIN 0.0625f
+
+void stage_lamp_in_fog(scene *sc, float aspect)
+{
+    const float cam[3] = {0.0f, 0.2f, -6.0f}, at[3] = {0.0f, 0.2f, 0.0f}, up[3] = {0, 1, 0};
+    const float lamp[3] = {0.5f, 1.55f, 1.0f};
+    /* The vertical field of view that puts the lamp just above the top. */
+    const float tan_lamp = (lamp[1] - cam[1]) / (lamp[2] - cam[2]);
+    const float fov = 2.0f * atanf(tan_lamp / (1.0f + LAMP_MARGIN)) * 57.29577951f;
+    camera_look_at(&sc->cam, 0, cam, at, up, fov, aspect);
+    sc->lights.count = 0;
+    const float warm[3] = {1.0f, 0.8f, 0.55f};
+    light_set_add_point(&sc->lights, lamp, warm);
+    /* The spot, up and to the right of the frame (the camera's right is -x),
+     * aimed at the cloud's flank: 6 degrees, the inner 4 at full strength. */
+    const float spot[3] = {-2.6f, 1.5f, -0.6f}, aim[3] = {-0.55f, 0.15f, 0.0f};
+    const float axis[3] = {aim[0] - spot[0], aim[1] - spot[1], aim[2] - spot[2]};
+    const float cool[3] = {9.0f, 10.0f, 12.0f};
+    light_set_add_spot(&sc->lights, spot, axis, cool, 4.0f, 6.0f);
+}

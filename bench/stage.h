@@ -33,4 +33,13 @@ void stage_one_sphere(scene *sc);
  *  smoke.vdb (its plume base). */
 void stage_smoke_base(scene *sc, float aspect);
 
+/*! stage_lamp_in_fog() : the fog-cloud medium seen from outside the fog,
+ *  lit by a warm point lamp in the fog behind and above the cloud, half a
+ *  pixel above the top edge of the frame (its halo fills the top of the
+ *  image and the cloud shadows the fog in front of it), and a narrow cool
+ *  spot light in the fog, out of frame on the right, whose beam crosses
+ *  the fog to the cloud's flank. The pixel size enters through LAMP_MARGIN
+ *  (stage.c), for a frame 16 pixels high. */
+void stage_lamp_in_fog(scene *sc, float aspect);
+
 #endif

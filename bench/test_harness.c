@@ -1,9 +1,10 @@
 /*
  * test_harness.c - the benchmark's own parts checked against closed forms,
  * so that its figures measure the library and not a mistake of the harness:
- * light sampling, film stratification, delta tracking, exact step counts
- * of the test medium, the reference-noise correction of the RMSE, the
- * timing shim and the counting allocator. (make check-bench; the benchmark
+ * light sampling (sphere, point and spot lights; the pdf lights_pdf gives
+ * against the one lights_sample draws with), film stratification, delta
+ * tracking, exact step counts of the test medium, the reference-noise
+ * correction of the RMSE, the timing shim and the counting allocator. (make check-bench; the benchmark
  * itself is `make bench` and never part of `make check`.)
  */
 #include <math.h>
@@ -46,9 +47,12 @@ static void test_sphere_light_irradiance(void **state)
     for (int i = 0; i < n; ++i) {
         const float u[3] = {dc_random_uniform(1, 0, (uint32_t)i), dc_random_uniform(1, 1, (uint32_t)i),
                             dc_random_uniform(1, 2, (uint32_t)i)};
-        dc_light_sample s;
+        dc_light_query s;
+        memset(&s, 0, sizeof s);
         assert_int_equal(lights_sample(&set, P, u, &s), 1);
-        E += s.radiance[0] * s.dir[2] / n;
+        assert_int_equal(s.flags & DC_LIGHT_DELTA, 0);
+        assert_true(s.radiance[0] == 2.0f); /* the sphere's radiance, not divided by the pdf */
+        E += s.radiance[0] / s.pdf * s.dir[2] / n;
         float q[3], r2 = 0;
         for (int k = 0; k < 3; ++k) {
             q[k] = P[k] + s.distance * s.dir[k] - centre[k];
@@ -62,7 +66,8 @@ static void test_sphere_light_irradiance(void **state)
 }
 
 /* Light choice by unoccluded irradiance keeps the sum over lights
- * unbiased: E[radiance] = sum of L_k Omega_k (spheres) + I / d^2 (points). */
+ * unbiased: E[radiance / pdf] = sum of L_k Omega_k (spheres) + I / d^2
+ * (points) + I f / d^2 (spots). */
 static void test_light_choice_unbiased(void **state)
 {
     (void)state;
@@ -72,21 +77,211 @@ static void test_light_choice_unbiased(void **state)
     light_set_add_sphere(&set, c0, 1.0f, L0);
     light_set_add_sphere(&set, c1, 2.0f, L1);
     light_set_add_point(&set, c2, I2);
+    /* A spot at (4, 0, 0) shining along -x: P lies 2 degrees off its axis,
+     * between the inner (1 degree) and outer (3 degrees) cones. */
+    const float c3[3] = {4, 0, 0}, I3[3] = {2, 5, 1};
+    const float a3[3] = {-cosf((float)(2 * PI / 180)), sinf((float)(2 * PI / 180)), 0};
+    assert_true(light_set_add_spot(&set, c3, a3, I3, 1.0f, 3.0f));
+    const double x = (cos(2 * PI / 180) - cos(3 * PI / 180)) / (cos(1 * PI / 180) - cos(3 * PI / 180));
+    const double f3 = x * x * (3 - 2 * x);
     const float P[3] = {0, 0, 0};
     const int n = 400000;
     double sum[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i) {
         const float u[3] = {dc_random_uniform(2, 0, (uint32_t)i), dc_random_uniform(2, 1, (uint32_t)i),
                             dc_random_uniform(2, 2, (uint32_t)i)};
-        dc_light_sample s;
+        dc_light_query s;
+        memset(&s, 0, sizeof s);
         if (!lights_sample(&set, P, u, &s)) continue;
-        for (int c = 0; c < 3; ++c) sum[c] += s.radiance[c] / n;
+        assert_true(s.pdf > 0.0f);
+        for (int c = 0; c < 3; ++c) sum[c] += s.radiance[c] / s.pdf / n;
     }
     const double omega0 = 2 * PI * (1 - sqrt(1 - 1.0 / 25)), omega1 = 2 * PI * (1 - sqrt(1 - 4.0 / 81));
     for (int c = 0; c < 3; ++c) {
-        const double exact = L0[c] * omega0 + L1[c] * omega1 + I2[c] / 9.0;
+        const double exact = L0[c] * omega0 + L1[c] * omega1 + I2[c] / 9.0 + I3[c] * f3 / 16.0;
         assert_true(fabs(sum[c] / exact - 1.0) < 5e-3);
     }
+}
+
+/* A spot light: a delta light whose radiance is I f / r^2 with f the
+ * smoothstep falloff between its cones (1 inside the inner one, 0 outside
+ * the outer one); where it does not shine it is never chosen, and the
+ * pdf it reports is the probability of choosing it. */
+static void test_spot_light(void **state)
+{
+    (void)state;
+    light_set set = {0};
+    const float pos[3] = {0, 2, 0}, down[3] = {0, -3, 0}, I[3] = {6, 3, 1.5f};
+    assert_false(light_set_add_spot(&set, pos, down, I, 10.0f, 5.0f)); /* inner > outer */
+    assert_true(light_set_add_spot(&set, pos, down, I, 5.0f, 10.0f));
+    const float u[3] = {0.3f, 0.6f, 0.9f};
+    /* On the axis, 2 below the light. */
+    const float on_axis[3] = {0, 0, 0};
+    dc_light_query q;
+    memset(&q, 0, sizeof q);
+    assert_int_equal(lights_sample(&set, on_axis, u, &q), 1);
+    assert_int_equal(q.flags & DC_LIGHT_DELTA, DC_LIGHT_DELTA);
+    assert_true(fabsf(q.pdf - 1.0f) < 1e-6f);
+    assert_true(fabsf(q.distance - 2.0f) < 1e-6f && fabsf(q.dir[1] - 1.0f) < 1e-6f);
+    for (int c = 0; c < 3; ++c) assert_true(fabsf(q.radiance[c] - I[c] / 4.0f) < 1e-5f * I[c]);
+    /* Between the cones, at 7.5 degrees off the axis: the smoothstep's middle. */
+    const float r = 2.0f, ang = (float)(7.5 * PI / 180);
+    const float between[3] = {r * sinf(ang), 2.0f - r * cosf(ang), 0};
+    const double cx = (cos(7.5 * PI / 180) - cos(10 * PI / 180)) / (cos(5 * PI / 180) - cos(10 * PI / 180));
+    const double f = cx * cx * (3 - 2 * cx);
+    assert_int_equal(lights_sample(&set, between, u, &q), 1);
+    for (int c = 0; c < 3; ++c) assert_true(fabs(q.radiance[c] - I[c] * f / 4.0) < 1e-4 * I[c]);
+    const float from[3] = {sinf(ang), -cosf(ang), 0};
+    assert_true(fabs(spot_falloff(&set.lights[0], from) - f) < 1e-5);
+    /* Outside the outer cone it gives nothing, and with a point light
+     * beside it, the point light is always the one chosen there. */
+    const float outside[3] = {1.0f, 0.0f, 0.0f};
+    assert_int_equal(lights_sample(&set, outside, u, &q), 0);
+    const float lamp[3] = {3, 0, 0}, I2[3] = {1, 1, 1};
+    light_set_add_point(&set, lamp, I2);
+    for (int i = 0; i < 64; ++i) {
+        const float ui[3] = {((float)i + 0.5f) / 64.0f, 0.5f, 0.5f};
+        assert_int_equal(lights_sample(&set, outside, ui, &q), 1);
+        assert_true(fabsf(q.dir[0] - 1.0f) < 1e-6f && fabsf(q.pdf - 1.0f) < 1e-6f);
+        for (int c = 0; c < 3; ++c) assert_true(fabsf(q.radiance[c] - 0.25f) < 1e-6f);
+    }
+    assert_false(light_set_has_area(&set));
+    assert_true(lights_pdf(&set, outside, q.dir, &q) == 0); /* delta lights are never reached */
+}
+
+/* lights_pdf() reports what lights_sample() drew: for every sphere light
+ * sample, the same light, distance, radiance and pdf along its direction;
+ * over all directions the pdf integrates to the probability of choosing a
+ * sphere light; and a sphere light hidden behind another is reached
+ * through the front one only. */
+static void test_light_pdf_matches_sample(void **state)
+{
+    (void)state;
+    light_set set = {0};
+    const float c0[3] = {0, 0, 5}, c1[3] = {0, 6, 1}, c2[3] = {-3, 0, 0}, c3[3] = {4, -1, 0};
+    const float L0[3] = {1, 0.5f, 0.25f}, L1[3] = {4, 4, 4}, I2[3] = {3, 1, 2}, L3[3] = {0.5f, 2, 1};
+    light_set_add_sphere(&set, c0, 1.0f, L0);
+    light_set_add_sphere(&set, c1, 2.0f, L1);
+    light_set_add_point(&set, c2, I2);
+    light_set_add_sphere(&set, c3, 0.5f, L3);
+    assert_true(light_set_has_area(&set));
+    const float P[3] = {0.2f, -0.1f, 0.3f};
+    int spheres = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const float u[3] = {dc_random_uniform(3, 0, (uint32_t)i), dc_random_uniform(3, 1, (uint32_t)i),
+                            dc_random_uniform(3, 2, (uint32_t)i)};
+        dc_light_query s, q;
+        memset(&s, 0, sizeof s);
+        memset(&q, 0, sizeof q);
+        if (!lights_sample(&set, P, u, &s) || (s.flags & DC_LIGHT_DELTA)) continue;
+        ++spheres;
+        assert_int_equal(lights_pdf(&set, P, s.dir, &q), 1);
+        assert_int_equal(q.flags & DC_LIGHT_DELTA, 0);
+        assert_true(fabsf(q.distance - s.distance) < 1e-4f * s.distance);
+        assert_true(fabsf(q.pdf - s.pdf) < 1e-4f * s.pdf);
+        for (int c = 0; c < 3; ++c) assert_true(q.radiance[c] == s.radiance[c]);
+    }
+    assert_true(spheres > 10000);
+    /* Uniform directions: E[4 pi pdf(dir)] = the choice probability of the
+     * three spheres (their cones do not overlap from P). */
+    double w[4], total = 0.0, want = 0.0;
+    for (int k = 0; k < 4; ++k) {
+        const light *l = &set.lights[k];
+        double d2 = 0.0;
+        for (int a = 0; a < 3; ++a) d2 += (l->position[a] - P[a]) * (l->position[a] - P[a]);
+        const double lum = 0.2126 * l->value[0] + 0.7152 * l->value[1] + 0.0722 * l->value[2];
+        w[k] = l->kind == LIGHT_SPHERE ? lum * l->radius * l->radius / d2 : lum / d2;
+        total += w[k];
+    }
+    for (int k = 0; k < 4; ++k) want += set.lights[k].kind == LIGHT_SPHERE ? w[k] / total : 0.0;
+    const int n = 400000;
+    double acc = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const float z = 1.0f - 2.0f * dc_random_uniform(4, 0, (uint32_t)i);
+        const float phi = (float)(2 * PI) * dc_random_uniform(4, 1, (uint32_t)i);
+        const float rho = sqrtf(fmaxf(0.0f, 1.0f - z * z));
+        const float dir[3] = {rho * cosf(phi), rho * sinf(phi), z};
+        dc_light_query q;
+        memset(&q, 0, sizeof q);
+        if (lights_pdf(&set, P, dir, &q)) acc += 4.0 * PI * q.pdf / n;
+    }
+    assert_true(fabs(acc / want - 1.0) < 0.03);
+    /* A small sphere straight behind a big one: every direction toward it
+     * meets the big one first, so its samples carry no light. */
+    light_set pair = {0};
+    const float front[3] = {0, 0, 3}, back[3] = {0, 0, 8}, Q[3] = {0, 0, 0};
+    light_set_add_sphere(&pair, front, 1.0f, L0);
+    light_set_add_sphere(&pair, back, 0.5f, L1);
+    int hidden = 0;
+    for (int i = 0; i < 4000; ++i) {
+        const float u[3] = {dc_random_uniform(5, 0, (uint32_t)i), dc_random_uniform(5, 1, (uint32_t)i),
+                            dc_random_uniform(5, 2, (uint32_t)i)};
+        dc_light_query s, q;
+        memset(&s, 0, sizeof s);
+        if (!lights_sample(&pair, Q, u, &s)) {
+            ++hidden;
+            continue;
+        }
+        assert_true(s.distance < 3.0f); /* always the front sphere */
+        assert_int_equal(lights_pdf(&pair, Q, s.dir, &q), 1);
+        assert_true(fabsf(q.pdf - s.pdf) < 1e-4f * s.pdf);
+    }
+    assert_true(hidden > 0);
+}
+
+/* Mean and standard error of render_sample() over n seeds of one ray. */
+static void ray_mean(const renderer *r, const render_settings *rs, const dc_ray *ray, int n, double *mean,
+                     double *se)
+{
+    double sum = 0.0, sum2 = 0.0;
+    dc_ray rr = *ray;
+    for (int i = 0; i < n; ++i) {
+        rr.seed = bench_hash((uint64_t)i + 1);
+        float L[3];
+        assert_int_equal(render_sample(r, 0, rs, &rr, L), DC_OK);
+        sum += L[1];
+        sum2 += (double)L[1] * L[1];
+    }
+    *mean = sum / n;
+    *se = sqrt(fmax(0.0, sum2 / n - *mean * *mean) / (n - 1));
+}
+
+/* The renderer's decoupled variants agree on a homogeneous box lit by a
+ * sphere light, a point light and a spot light: light sampling alone,
+ * light sampling MIS'd with phase sampling through lights_pdf(), and
+ * equiangular distances (each within 4 standard errors of the plain one). */
+static void test_renderer_variants_agree(void **state)
+{
+    (void)state;
+    scene sc;
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.6f, 0, NULL, 0, 0.0f};
+    assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
+    const float sphere[3] = {0.0f, 1.6f, 0.2f}, Ls[3] = {3, 3, 3};
+    const float point[3] = {0.5f, -0.4f, 0.1f}, Ip[3] = {0.2f, 0.2f, 0.2f};
+    const float spot[3] = {-1.5f, 0.0f, 0.0f}, axis[3] = {1, 0, 0}, Is[3] = {2, 2, 2};
+    light_set_add_sphere(&sc.lights, sphere, 0.5f, Ls);
+    light_set_add_point(&sc.lights, point, Ip);
+    light_set_add_spot(&sc.lights, spot, axis, Is, 8.0f, 12.0f);
+    renderer r;
+    assert_int_equal(renderer_create(&r, &sc, 1), DC_OK);
+    render_settings rs;
+    render_settings_init(&rs);
+    rs.light_samples = 4;
+    const dc_ray ray = {{0.1f, 0.0f, -3.0f}, {0, 0, 1}, 0.0f, INFINITY, 0.0f, 1};
+    double m0, s0, m1, s1, m2, s2;
+    ray_mean(&r, &rs, &ray, 40000, &m0, &s0);
+    rs.light_mis = 1;
+    ray_mean(&r, &rs, &ray, 40000, &m1, &s1);
+    rs.light_mis = 0;
+    rs.distance_sampling = DC_DISTANCE_EQUIANGULAR;
+    ray_mean(&r, &rs, &ray, 40000, &m2, &s2);
+    print_message("plain %.5f +- %.5f, light/phase MIS %.5f +- %.5f, equiangular %.5f +- %.5f\n", m0, s0, m1, s1,
+                  m2, s2);
+    assert_true(m0 > 0.0);
+    assert_true(fabs(m1 - m0) < 4.0 * sqrt(s0 * s0 + s1 * s1));
+    assert_true(fabs(m2 - m0) < 4.0 * sqrt(s0 * s0 + s2 * s2));
+    renderer_destroy(&r);
+    scene_destroy(&sc);
 }
 
 /* The first 2^k film samples of a pixel form a (0, k, 2)-net: every
@@ -117,7 +312,7 @@ static void test_free_flight_homogeneous(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 2.0f, 0.75f, 0.0f, 0, NULL, 1};
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 2.0f, 0.75f, 0.0f, 0, NULL, 1, 0.0f};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     free_flight_scratch *scratch = free_flight_scratch_create();
     assert_non_null(scratch);
@@ -146,7 +341,7 @@ static void test_dense_step_counts(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, NULL, 0};
+    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     dc_segments *seg;
     assert_int_equal(dc_segments_create(sc.ctx, &seg), DC_OK);
@@ -211,7 +406,7 @@ static void test_timed_shader_and_allocator(void **state)
     dc_allocator alloc;
     counting_allocator_init(&counts, &alloc);
     scene plain, timed;
-    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, &alloc, 0};
+    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, &alloc, 0, 0.0f};
     assert_int_equal(scene_create(&plain, &no_paths, &so), DC_OK);
     assert_true(counting_allocator_allocs(&counts) > 0);
     so.timed = 1;
@@ -271,6 +466,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sphere_light_irradiance), cmocka_unit_test(test_light_choice_unbiased),
+        cmocka_unit_test(test_spot_light),              cmocka_unit_test(test_light_pdf_matches_sample),
+        cmocka_unit_test(test_renderer_variants_agree),
         cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_free_flight_homogeneous),
         cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_rmse_correction),
         cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_time_to_level),
