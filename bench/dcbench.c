@@ -30,9 +30,10 @@ static void usage(FILE *out)
             "                   0 sweeps the plain sigma_s T pdf only)\n"
             "  --estimators LIST equal-error sweeps to run, a comma-separated subset of\n"
             "                   decoupled,decoupled_equiangular,decoupled_mis,decoupled_guided,\n"
-            "                   brute_force,tracking (default all; speed-ups need brute_force,\n"
-            "                   the equiangular ratio decoupled and decoupled_equiangular;\n"
-            "                   decoupled_mis runs only where a regime has a sphere light)\n"
+            "                   brute_force,tracking (default all but decoupled_mis, which\n"
+            "                   runs only when named and where a regime has a sphere light;\n"
+            "                   speed-ups need brute_force, the equiangular ratio decoupled\n"
+            "                   and decoupled_equiangular)\n"
             "  --guide-rate R   step rate of the guide's shadow rays relative to the shadow\n"
             "                   step rate, (0, 1] (default 0.25)\n"
             "  --quick          smaller sweeps: checks the harness, not the library\n");

@@ -25,7 +25,8 @@
  * (what earlier runs measured), equiangular distances combined with it by
  * one-sample MIS (dc_estimate_options.distance_sampling), light sampling
  * combined with phase sampling by MIS (light_pdf; only where a regime has
- * a light that is not a delta light), and the light guide (guide_points).
+ * a light that is not a delta light, and only on request), and the light
+ * guide (guide_points).
  * The speed-up over brute force is that of the fastest variant. Brute
  * force and tracking sample lights alone, as before. */
 enum { EST_DECOUPLED, EST_EQUIANGULAR, EST_MIS, EST_GUIDED, EST_BRUTE, EST_TRACKING, EST_COUNT };
@@ -166,11 +167,15 @@ static int wants_estimator(const bench_options *opt, int e)
 }
 
 /* Whether sweep e runs in this regime: the guided sweep needs guide
- * points, the light/phase MIS sweep a light that is not a delta light. */
+ * points; the light/phase MIS sweep a light that is not a delta light, and
+ * it runs only when --estimators names it: the regimes' sphere lights are
+ * small (their light pdf is 10^2 to 10^4 times the phase function's), so
+ * the power heuristic gives light sampling a weight within 1e-4 of 1 and
+ * the sweep would repeat the plain one (docs/PERFORMANCE.md). */
 static int runs_sweep(const bench_options *opt, const scene *sc, int e)
 {
     if (e == EST_GUIDED && opt->guide_points == 0) return 0;
-    if (e == EST_MIS && !light_set_has_area(&sc->lights)) return 0;
+    if (e == EST_MIS && (!opt->estimators || !light_set_has_area(&sc->lights))) return 0;
     return wants_estimator(opt, e);
 }
 
