@@ -260,6 +260,22 @@ DC_API dc_status dc_volume_set_string(dc_volume *vol, const char *name, const ch
  *  singular) | DC_ERROR_INVALID_OPERATION (committed). [build-time] */
 DC_API dc_status dc_volume_set_transform(dc_volume *vol, const float m[16]);
 
+/*! dc_volume_set_motion() : a transform that moves during the shutter:
+ *  count samples (2 to DC_MAX_MOTION_SAMPLES) of object-to-world transforms
+ *  (row-major 4x4 each, as dc_volume_set_transform takes) at increasing
+ *  times; a ray of dc_ray.time t sees the volume under the transform
+ *  interpolated linearly between the samples around t (the first or last
+ *  outside them). Linear interpolation of the matrices is exact for
+ *  translation and scaling and approximates a rotation well when the
+ *  samples are a few degrees apart. Replaces dc_volume_set_transform(); the
+ *  world bounds cover every sample. Since 0.2.
+ *  @return DC_OK | DC_ERROR_INVALID_ARGUMENT (count, times not increasing
+ *  or not finite, a matrix as dc_volume_set_transform refuses it, or an
+ *  interpolated one that is singular) | DC_ERROR_INVALID_OPERATION
+ *  (committed). [build-time] */
+#define DC_MAX_MOTION_SAMPLES 8
+DC_API dc_status dc_volume_set_motion(dc_volume *vol, uint32_t count, const float *times, const float *matrices);
+
 /* Since 0.2: which rays see a volume, bits of dc_volume_set_visibility(). */
 #define DC_VISIBLE_CAMERA 0x1u   /* camera rays: dc_march(), dc_estimate() with DC_RAY_CAMERA */
 #define DC_VISIBLE_SHADOW 0x2u   /* casts shadows: dc_transmittance() and the shadow rays of
@@ -377,10 +393,12 @@ typedef struct dc_march_options {
     uint32_t struct_size;
     float step_rate;        /* multiplies every shader's samples(); (0, 1e4], default 1 */
     dc_jitter jitter;       /* default DC_JITTER_PER_STEP */
-    float rr_threshold;     /* shadow marches, and the camera ray of the brute-force
-                               estimator: below this max-channel transmittance,
-                               Russian roulette; [0, 1), default 1e-3, 0 = never.
-                               dc_march() records the whole ray regardless. */
+    float rr_threshold;     /* shadow marches, the camera ray of the brute-force
+                               estimator and (since 0.2) the record of the
+                               decoupled estimator: below this max-channel
+                               transmittance, Russian roulette; [0, 1), default
+                               1e-3, 0 = never. dc_march() records the whole ray
+                               regardless. */
     uint32_t max_steps;     /* cap on steps per ray (the rest of the ray is one step
                                per interval); default 1<<20 */
 } dc_march_options;
@@ -435,8 +453,29 @@ DC_API const char *dc_segments_last_error_message(const dc_segments *seg);
 /*! dc_segments_stats() : copy the counters. [per-thread buffer] */
 DC_API void dc_segments_stats(const dc_segments *seg, dc_stats *out);
 
-/*! dc_segments_reset_stats() : zero the counters. [per-thread buffer] */
+/*! dc_segments_reset_stats() : zero the counters (those of dc_counters
+ *  too). [per-thread buffer] */
 DC_API void dc_segments_reset_stats(dc_segments *seg);
+
+/* Since 0.2: every counter of a dc_segments. dc_stats is frozen (hosts of
+ * 0.1 allocate it), so counters added later live here. */
+typedef struct dc_counters {
+    uint32_t struct_size; /* set by the caller: sizeof(dc_counters) */
+    uint32_t reserved;
+    dc_stats stats;       /* what dc_segments_stats() copies */
+    uint64_t capped;      /* walks cut short by a work cap: a march or shadow ray
+                             past dc_march_options.max_steps steps (the rest of its
+                             interval in one step), a tracking walk past max_steps
+                             collisions, or an estimate past
+                             dc_estimate_options.max_points. Its answer is biased:
+                             raise the cap if this is not 0 */
+} dc_counters;
+
+/*! dc_segments_counters() : copy the counters into *out, as many as its
+ *  struct_size holds (at least that of the 0.2 layout). @return DC_OK |
+ *  DC_ERROR_INVALID_ARGUMENT (NULL, struct_size too small). Since 0.2.
+ *  [per-thread buffer] */
+DC_API dc_status dc_segments_counters(const dc_segments *seg, dc_counters *out);
 
 /*==== March and segment queries ===========================================*/
 
@@ -528,6 +567,59 @@ DC_API dc_status dc_segments_phase(const dc_segments *seg, uint32_t i, dc_phase 
 DC_API dc_status dc_transmittance(const dc_context *ctx, const dc_ray *ray,
                                   const dc_march_options *opt, dc_segments *seg, float out[3]);
 
+/*==== Free-flight sampling (since 0.2) ===================================*/
+/* Unbiased distance sampling for hosts that path-trace: tentative
+ * collisions at the rate of the shaders' majorants (majorant(), per volume
+ * interval, so the bound is local), classified as real or null by the
+ * closure there. No step size anywhere: no bias, but every shader on the
+ * ray must provide majorant() (DC_ERROR_UNSUPPORTED otherwise). */
+
+typedef enum dc_event {
+    DC_EVENT_ESCAPED = 0,   /* no real collision before tmax */
+    DC_EVENT_SCATTERED = 1, /* a scattering collision at t: continue with its phase */
+    DC_EVENT_ABSORBED = 2   /* an absorbing collision at t: the path ends */
+} dc_event;
+
+/* What dc_free_flight() found. */
+typedef struct dc_collision {
+    uint32_t struct_size;  /* set by the caller: sizeof(dc_collision) */
+    dc_event event;
+    float t;               /* the collision; for DC_EVENT_ESCAPED the ray's tmax (or the last
+                              volume exit of an infinite ray) */
+    float weight[3];       /* throughput weight of the event per channel: 1 for grey
+                              media; spectral tracking for chromatic ones (Kutz et al.
+                              2017, history-aware averages) */
+    float sigma_s[3], sigma_a[3], emission[3]; /* the closure at t (collisions) */
+    dc_phase phase;        /* the phase function at t (DC_EVENT_SCATTERED) */
+} dc_collision;
+
+/*! dc_free_flight() : sample the first real collision along the ray by
+ *  delta (spectral) tracking through the volumes a ray of the given type
+ *  sees. The expected weight of each event equals its probability in the
+ *  medium (E[weight 1{escaped}] is the transmittance to tmax per channel,
+ *  E[weight 1{scattered in dt}] = sigma_s T dt). history: the path's
+ *  throughput so far per channel (NULL: 1), which the chromatic event
+ *  probabilities weigh by, so that the channel average of history x weight
+ *  stays what it was: the path's weights stay bounded over any number of
+ *  bounces. opt: max_steps caps the tentative collisions (counted in
+ *  dc_counters.capped); step_rate and jitter are not used. Random numbers
+ *  come from ray->seed.
+ *  @return DC_OK | DC_ERROR_UNSUPPORTED (a shader without majorant: named) |
+ *  DC_ERROR_INVALID_ARGUMENT (out NULL or struct_size too small, an unknown
+ *  type) | as dc_march(). [thread-safe] on ctx, [per-thread buffer] on seg. */
+DC_API dc_status dc_free_flight(const dc_context *ctx, const dc_ray *ray, dc_ray_type type,
+                                const dc_march_options *opt, const float history[3], dc_segments *seg,
+                                dc_collision *out);
+
+/*! dc_transmittance_tracked() : unbiased transmittance from tmin to tmax by
+ *  ratio tracking (Novak et al. 2014) through the volumes that cast
+ *  shadows, with Russian roulette once the estimate is below 1e-3. Per
+ *  channel; outside [0, 1] only where a majorant does not bound.
+ *  @return as dc_free_flight(). [thread-safe] on ctx, [per-thread buffer]
+ *  on seg. */
+DC_API dc_status dc_transmittance_tracked(const dc_context *ctx, const dc_ray *ray, const dc_march_options *opt,
+                                          dc_segments *seg, float out[3]);
+
 /*==== Random numbers ======================================================*/
 
 /*! dc_random_uniform() : a uniform float in [0, 1) hashed from
@@ -535,6 +627,17 @@ DC_API dc_status dc_transmittance(const dc_context *ctx, const dc_ray *ray,
  *  number. The library uses streams below 0x10000 itself; hosts deriving
  *  their own numbers from a ray seed should use streams >= 0x10000. */
 DC_API float dc_random_uniform(uint64_t seed, uint32_t stream, uint32_t index);
+
+/*! dc_random_sobol() : coordinate dim (below DC_SOBOL_MAX_DIMS; 0
+ *  otherwise) of point index of the Sobol sequence (Joe & Kuo direction
+ *  numbers), Owen-scrambled by the hash of (scramble, dim): each point is
+ *  uniform in [0, 1)^d (24 bits per coordinate), and the first 2^m points
+ *  put exactly one in each interval [k 2^-m, (k + 1) 2^-m) of every
+ *  dimension, and form a (0, m, 2)-net in dimensions 0 and 1. The
+ *  library's own point sets are made with it; a host sampler can use it
+ *  too (dc_sampler_fn). No state. Since 0.2. [thread-safe] */
+#define DC_SOBOL_MAX_DIMS 10
+DC_API float dc_random_sobol(uint32_t scramble, uint32_t index, uint32_t dim);
 
 /*==== Estimators ==========================================================*/
 
@@ -589,6 +692,26 @@ typedef int (*dc_light_sample_fn)(void *user, const float P[3], const float u[3]
  * that light sampling could draw (delta lights never are reached).
  * [thread-safe] */
 typedef int (*dc_light_pdf_fn)(void *user, const float P[3], const float dir[3], dc_light_query *out);
+
+/* Since 0.2: the host's sampler (Sobol, blue noise, progressive QMC) for
+ * the estimator's decisions. It returns a uniform in [0, 1) for decision
+ * `dim` of sample `index` of the ray with this seed; user is
+ * dc_estimate_options.sampler_user (a host may point it at the state of the
+ * camera sample before each call). Values outside [0, 1) are clamped.
+ * [thread-safe] */
+typedef float (*dc_sampler_fn)(void *user, uint64_t seed, uint32_t index, uint32_t dim);
+
+/* The decisions, by dim. `index` is the light sample k in [0, L) for the
+ * decoupled estimator, and the scattering step or tentative collision for
+ * brute force and reference; each estimator asks only for what it uses. */
+enum {
+    DC_SAMPLE_DISTANCE = 0,  /* the decoupled estimator's distance (inverts the CDF) */
+    DC_SAMPLE_LIGHT = 1,     /* 1, 2, 3: the uniforms of the light callback */
+    DC_SAMPLE_TECHNIQUE = 4, /* sigma_s T or equiangular (DC_DISTANCE_EQUIANGULAR) */
+    DC_SAMPLE_PHASE = 5,     /* 5, 6, 7: the phase-sampled direction of MIS lighting */
+    DC_SAMPLE_ROULETTE = 8,  /* the first Russian roulette of the sample's shadow ray */
+    DC_SAMPLE_DIMS = 9
+};
 
 /* Since 0.2: how the decoupled estimator draws its L distances. */
 typedef enum dc_distance_sampling {
@@ -647,6 +770,19 @@ typedef struct dc_estimate_options {
     /* Since 0.2: the decoupled estimator's distance technique, default
      * DC_DISTANCE_SCATTER (docs/DESIGN.md says when equiangular pays). */
     dc_distance_sampling distance_sampling;
+    /* Since 0.2: the most shader points one call of the brute-force or the
+     * reference estimator evaluates, camera and shadow rays together (each
+     * of their scattering points casts a shadow ray, so a bad majorant or a
+     * huge step rate would otherwise cost max_steps^2). Past it the walks
+     * stop and dc_counters.capped counts it. Default 1 << 24; 0 = no bound.
+     * The decoupled estimator's work is bounded by construction (one march
+     * and L shadow rays of max_steps each). */
+    uint64_t max_points;
+    /* Since 0.2: the host's sampler for the decisions above; NULL: the
+     * library's own (a scrambled Sobol set per ray for the decoupled
+     * estimator's samples, counter-based hashes elsewhere). */
+    dc_sampler_fn sampler;
+    void *sampler_user;
 } dc_estimate_options;
 
 /*! dc_estimate_options_init() : fill *opt with the defaults. Cannot fail. */
@@ -657,16 +793,105 @@ typedef struct dc_estimate_result {
     float transmittance[3]; /* from tmin to tmax: multiply what lies behind */
 } dc_estimate_result;
 
+/* Since 0.2: the separable terms of an estimate, for a compositor. The
+ * library fills the fields below struct_size (set by the caller). */
+#define DC_MAX_LIGHT_GROUPS 8
+typedef struct dc_aovs {
+    uint32_t struct_size;
+    uint32_t light_groups;   /* 1 + the highest group a light sample had (0: no light) */
+    float emission[3];       /* the volumes' emission (radiance = emission + direct) */
+    float direct[3];         /* single scattering of the lights */
+    float group[DC_MAX_LIGHT_GROUPS][3]; /* direct by dc_light_query.group (the 0.1
+                                            callback is group 0; groups past the
+                                            last add to the last); they sum to direct */
+    float depth_mean;        /* the scattering's mean distance along the ray,
+                                int t sigma_s T dt / int sigma_s T dt (channel average);
+                                INFINITY when nothing scatters */
+    float depth_first;       /* where the ray first meets scattering medium (the start of
+                                the first segment with sigma_s > 0); INFINITY if none */
+} dc_aovs;
+
+/*! dc_estimate_aovs() : dc_estimate() that also fills *aovs. The depths
+ *  come from the ray's record: the brute-force and reference estimators
+ *  march the ray once more for them. Since 0.2.
+ *  @return as dc_estimate(), plus DC_ERROR_INVALID_ARGUMENT for a NULL aovs
+ *  or a struct_size below its 0.2 layout. [thread-safe] on ctx,
+ *  [per-thread buffer] on seg. */
+DC_API dc_status dc_estimate_aovs(const dc_context *ctx, const dc_ray *ray, const dc_estimate_options *opt,
+                                  dc_segments *seg, dc_estimate_result *out, dc_aovs *aovs);
+
 /*! dc_estimate() : radiance scattered and emitted toward the ray origin by the
  *  volumes along [tmin, tmax], with the chosen estimator. Leaves the camera
  *  ray's record in seg for the decoupled estimator (e.g. to continue a path
- *  with dc_segments_sample_distance()).
+ *  with dc_segments_sample_distance()). Since 0.2 that record ends by
+ *  Russian roulette where its transmittance falls below
+ *  march.rr_threshold: T(t) in it is then an unbiased estimate (0 past the
+ *  end, the survivors' 1/q before it), as is everything computed from it;
+ *  march.rr_threshold = 0 records the whole ray, as dc_march() does.
  *  @return as dc_march(), plus DC_ERROR_UNSUPPORTED (reference estimator on a
  *  shader without majorant: the message names it). [thread-safe] on ctx,
  *  [per-thread buffer] on seg. */
 DC_API dc_status dc_estimate(const dc_context *ctx, const dc_ray *ray,
                              const dc_estimate_options *opt, dc_segments *seg,
                              dc_estimate_result *out);
+
+/*==== Paths (since 0.2) ===================================================*/
+/* Building blocks of a path tracer on top of the estimators: where a path
+ * scatters next and the direction it leaves in (dc_bounce_sample), and the
+ * light arriving at a scattering point (dc_direct_light). */
+
+typedef enum dc_continuation {
+    DC_CONTINUE_FROM_RECORD = 0, /* a distance from the sigma_s T pdf of the record seg holds
+                                    (left by dc_estimate or dc_march for this ray): cheap,
+                                    biased only as the record is */
+    DC_CONTINUE_FREE_FLIGHT = 1  /* the first real collision by delta/spectral tracking
+                                    (dc_free_flight): unbiased, needs majorants */
+} dc_continuation;
+
+/* The next vertex of a path. */
+typedef struct dc_bounce {
+    uint32_t struct_size; /* set by the caller: sizeof(dc_bounce) */
+    int scattered;        /* 1: continue along dir from org; 0: the path leaves the
+                             volumes here (nothing scatters, escaped, or absorbed) */
+    float t;              /* the scattering point's distance along the ray */
+    float org[3], dir[3]; /* the next ray (dir unit) */
+    float weight[3];      /* multiplies the radiance arriving along the next ray:
+                             scatter, times the phase function over the pdf of dir */
+    float scatter[3];     /* the weight of the scattering itself: sigma_s T / pdf
+                             (record) or the tracking weight; multiplies what
+                             dc_direct_light() returns at org */
+    dc_phase phase;       /* the phase function at the scattering point */
+} dc_bounce;
+
+/*! dc_bounce_sample() : the path's next scattering along ray and the
+ *  direction it leaves in, drawn with u[0] (the record's distance; unused
+ *  for free flight, which uses ray->seed) and u[1..3] (the phase function:
+ *  lobe, cosine, azimuth), all in [0, 1). For DC_CONTINUE_FROM_RECORD, seg
+ *  must hold this ray's record and opt and throughput are unused; for
+ *  DC_CONTINUE_FREE_FLIGHT the ray is tracked through the volumes a ray of
+ *  type sees (opt and throughput as dc_free_flight's opt and history). @return DC_OK (also when nothing
+ *  scatters: scattered = 0) | DC_ERROR_INVALID_ARGUMENT (NULL, struct_size,
+ *  u outside [0, 1), unknown enum) | as dc_free_flight(). [thread-safe] on
+ *  ctx, [per-thread buffer] on seg. */
+DC_API dc_status dc_bounce_sample(const dc_context *ctx, const dc_ray *ray, dc_ray_type type,
+                                  dc_continuation how, const dc_march_options *opt,
+                                  const float throughput[3], dc_segments *seg, const float u[4],
+                                  dc_bounce *out);
+
+/*! dc_direct_light() : the light that one host light sample (the light
+ *  callbacks of opt, with the uniforms u in [0, 1)) scatters at point P
+ *  toward -dir (dir: the direction the path arrived in, unit), per unit
+ *  scattering coefficient: phase * T_shadow * L per channel into out. The
+ *  shadow ray goes through the volumes that cast shadows, marched with
+ *  opt->shadow, or ratio-tracked when opt->estimator is
+ *  DC_ESTIMATOR_REFERENCE; with opt->light_pdf a phase-sampled direction is
+ *  added by MIS. seed drives the shadow ray's random decisions; time is the
+ *  path's time. @return DC_OK | DC_ERROR_INVALID_ARGUMENT (NULL, bad
+ *  options or phase) | as dc_transmittance(). [thread-safe] on ctx,
+ *  [per-thread buffer] on seg. */
+DC_API dc_status dc_direct_light(const dc_context *ctx, const float P[3], const float dir[3], float time,
+                                 const dc_phase *phase, const dc_estimate_options *opt, dc_segments *seg,
+                                 const float u[3], uint64_t seed, float out[3]);
 
 #ifdef __cplusplus
 }

@@ -52,6 +52,22 @@ typedef struct dc_phase_ref {
     const dc_phase *mix;
 } dc_phase_ref;
 
+/* The uniforms of one light sample: the light callback's, the MIS phase
+ * direction's and the first roulette of its shadow ray (negative: hashed). */
+typedef struct dc_sample_u {
+    float light[3];
+    float phase[3];
+    float roulette;
+} dc_sample_u;
+
+/* Where lighting adds up: the direct light, and when the caller wants AOVs
+ * the same split by light group. */
+typedef struct dc_light_acc {
+    float direct[3];
+    float (*group)[3]; /* DC_MAX_LIGHT_GROUPS entries, or NULL */
+    uint32_t groups;   /* 1 + the highest group that received light */
+} dc_light_acc;
+
 /* Random streams (dc_random_uniform): the library uses 0 .. 0xffff. */
 enum {
     DC_STREAM_STEP_JITTER = 1,
@@ -66,7 +82,8 @@ enum {
     DC_STREAM_GUIDE_SHADOW = 10,
     DC_STREAM_LIGHT_SET = 11,  /* scramble of the decoupled estimator's L points */
     DC_STREAM_PHASE_MIS = 12,  /* the phase-sampled direction of MIS lighting */
-    DC_STREAM_PHASE_SHADOW = 13
+    DC_STREAM_PHASE_SHADOW = 13,
+    DC_STREAM_FREE_FLIGHT = 14 /* the event at each tentative collision */
 };
 
 /* Most points of the light guide (dc_estimate_options.guide_points). */
@@ -133,6 +150,10 @@ struct dc_volume {
     /* Parameter storage: values[i] points into storage owned by the volume. */
     void **values;
     dc_affine to_world, to_object;
+    /* dc_volume_set_motion(): the samples (count 0: the fixed transform). */
+    uint32_t motion_count;
+    float motion_times[DC_MAX_MOTION_SAMPLES];
+    dc_affine motion[DC_MAX_MOTION_SAMPLES];
     /* Filled at commit. */
     void *instance;
     int initialized;
@@ -170,7 +191,12 @@ struct dc_context {
 
     int committed;
     float wlower[3], wupper[3];
+    int has_spans;           /* some volume's shader has spans() */
+    uint32_t max_intervals;  /* most intervals one ray can have (set at commit) */
 };
+
+/* The volume's world-to-object transform at time t (context.c). */
+void dc_volume_to_object(const dc_volume *v, float t, dc_affine *out);
 
 /* Allocation through the context's allocator. */
 void *dc_alloc(const dc_context *ctx, size_t size);
@@ -217,13 +243,23 @@ typedef struct dc_interval {
     const dc_volume *volume;
 } dc_interval;
 
+/* Room for the spans of one volume's interval (dc_spans_args.capacity). */
+#define DC_SPANS_CAPACITY 256
+
+/* An interval's start (code 2 i) or end (code 2 i + 1) along the ray. */
+typedef struct dc_walk_event {
+    float t;
+    uint32_t code;
+} dc_walk_event;
+
 /* Scratch of one ray walk. A segments buffer holds two, so that a shadow
  * march can run from inside the callback of a camera march (brute force). */
 typedef struct dc_walk_scratch {
-    dc_interval *intervals;
-    float *bounds;     /* sorted interval endpoints */
-    uint32_t *active;  /* intervals covering the current sub-interval */
-    uint32_t cap;      /* capacity of intervals and active; bounds has 2x */
+    dc_interval *intervals; /* one per volume hit, or per occupied span */
+    dc_walk_event *events;  /* their ends, sorted */
+    uint32_t *active;  /* intervals covering the current piece */
+    uint32_t cap;      /* capacity of intervals and active; events has 2x */
+    dc_span *spans;    /* DC_SPANS_CAPACITY, for shaders with spans() */
     dc_batch *batch;   /* aligned to DC_BATCH_ALIGN */
     dc_phase *mix;     /* DC_BATCH mixtures where volumes overlap; made on first use */
     uint32_t mix_count;
@@ -256,7 +292,11 @@ struct dc_segments {
     uint32_t count, cap;
     int emissive; /* some segment has emission */
     float tmin, tmax;
+    float killed;  /* where Russian roulette ended the record (T = 0 beyond), or INFINITY */
     dc_stats stats;
+    uint64_t capped;  /* dc_counters.capped */
+    uint64_t budget;  /* shader points the current estimate may still place
+                         (dc_estimate_options.max_points); UINT64_MAX: unbounded */
     char message[DC_MESSAGE_SIZE];
 
     dc_walk_scratch camera, shadow;
@@ -314,6 +354,12 @@ typedef struct dc_ray_unit {
 } dc_ray_unit;
 
 dc_status dc_ray_normalize(dc_segments *seg, const dc_ray *ray, dc_ray_unit *out);
+/* What every per-ray entry point checks before its walk (what: its name in
+ * messages): ctx and ray given, the buffer belongs to ctx, ctx committed,
+ * the options valid (*opt replaced by the defaults in *defaults when NULL),
+ * and the ray normalised into *r. */
+dc_status dc_ray_call_begin(dc_segments *seg, const dc_context *ctx, const dc_ray *ray, const dc_march_options **opt,
+                            dc_march_options *defaults, const char *what, dc_ray_unit *r);
 dc_status dc_march_options_check(dc_segments *seg, const dc_march_options *opt,
                                  const char *what);
 
@@ -346,21 +392,31 @@ void dc_walk_scratch_free(const dc_context *ctx, dc_walk_scratch *s);
 
 /* The internal entry points behind dc_march and dc_transmittance, for a ray
  * and options already checked. */
+/* roulette: end the record by Russian roulette once its largest channel of
+ * T is below opt->rr_threshold (the decoupled estimator); 0 records the
+ * whole ray (dc_march). */
 dc_status dc_march_unit(const dc_context *ctx, const dc_ray_unit *ray, const dc_march_options *opt,
-                        uint32_t visibility, dc_segments *seg);
+                        uint32_t visibility, int roulette, dc_segments *seg);
+/* roulette_u: the uniform of the first Russian roulette, or negative for
+ * the ray's own hash. */
 dc_status dc_shadow_march(const dc_context *ctx, const dc_ray_unit *ray, const dc_march_options *opt,
-                          dc_segments *seg, float out[3]);
+                          dc_segments *seg, float roulette_u, float out[3]);
 /* Transmittance by ratio tracking (unbiased; needs majorants). */
 dc_status dc_shadow_track(const dc_context *ctx, const dc_ray_unit *ray, const dc_march_options *opt,
                           dc_segments *seg, float out[3]);
+/* The estimators fill emission and acc->direct (and the groups); the
+ * entry adds them up. */
 dc_status dc_estimate_reference(const dc_context *ctx, const dc_ray_unit *ray,
-                                const dc_estimate_options *opt, dc_segments *seg,
-                                dc_estimate_result *out);
+                                const dc_estimate_options *opt, dc_segments *seg, float emission[3],
+                                dc_light_acc *acc, float transmittance[3]);
 /* The distance where segment i's scatter mass reaches the fraction v
  * (clamped to [0, 1)), pdf and weight normalised by total: the part of
  * dc_segments_sample_distance after the choice of the segment (segments.c). */
 void dc_segments_sample_in(const dc_segments *seg, uint32_t i, double v, double total,
                            dc_distance_sample *out);
+/* The record's scatter-weighted mean depth and where it first scatters
+ * (INFINITY when nothing scatters), for dc_aovs (segments.c). */
+void dc_segments_depths(const dc_segments *seg, float *mean, float *first);
 /* The index of the last segment with t0 <= t, or -1 (segments.c). */
 int32_t dc_segments_find(const dc_segments *seg, float t);
 /* The sample of the sigma_s T pdf at a given t inside segment i: pdf,
@@ -373,7 +429,7 @@ void dc_segments_sample_plain(const dc_segments *seg, double total, float u, dc_
 /* The lit part of the decoupled estimate with the light-aware distance pdf,
  * added to radiance, for a record already marched (light_guide.c). */
 dc_status dc_light_guided(const dc_context *ctx, const dc_ray_unit *ray, const dc_estimate_options *opt,
-                          dc_segments *seg, float radiance[3]);
+                          dc_segments *seg, dc_light_acc *acc);
 /*==== Equiangular distances (equiangular.c) ================================*/
 
 /* The equiangular density toward a point over [a, b] of a ray. */
@@ -403,6 +459,15 @@ typedef struct dc_light_hit {
 /* The options name a light callback of either kind. */
 static inline int dc_has_light(const dc_estimate_options *opt) { return opt->light_sample || opt->light; }
 
+/* The uniforms of light sample index of a ray: from the host's sampler if
+ * it has one; otherwise light from the ray's Sobol set (set, the decoupled
+ * estimator) or hashed (set 0 with hashed != 0: one sample per step or
+ * collision), the rest hashed. */
+void dc_sample_uniforms(const dc_estimate_options *opt, uint64_t seed, uint32_t index, uint32_t set, int hashed,
+                        dc_sample_u *out);
+/* One decision of sample index from the host's sampler, clamped to [0, 1). */
+float dc_host_uniform(const dc_estimate_options *opt, uint64_t seed, uint32_t index, uint32_t dim);
+
 /* A light sample at P with the uniforms u: 1 and *out when it carries
  * light. Non-finite or negative host values are refused (0). */
 int dc_light_draw(const dc_estimate_options *opt, const float P[3], const float u[3], dc_light_hit *out);
@@ -415,19 +480,14 @@ int dc_light_draw(const dc_estimate_options *opt, const float P[3], const float 
  * direction, both weighted by the power heuristic (lights.c). */
 dc_status dc_scattered_light(const dc_context *ctx, const dc_estimate_options *opt, const dc_march_options *shadow_opt,
                              dc_segments *seg, const dc_ray_unit *ray, float t, const dc_phase_ref *phase,
-                             const float u[3], uint64_t shadow_seed, int tracking, float out[3]);
+                             const dc_sample_u *u, uint64_t shadow_seed, int tracking, const float weight[3],
+                             dc_light_acc *acc);
 /* Light one scattering point at ray parameter t: adds weight times the
  * light of one host light sample at the uniforms u (and one shadow ray whose
  * seed derives from index) to radiance (lights.c). */
 dc_status dc_light_point(const dc_context *ctx, const dc_estimate_options *opt, dc_segments *seg,
                          const dc_ray_unit *ray, float t, const dc_phase_ref *phase, const float weight[3],
-                         const float u[3], uint32_t index, int tracking, float radiance[3]);
-/* The uniforms of light sample index of a ray, hashed independently (the
- * marching and tracking estimators light one point per step). */
-static inline void dc_light_uniforms(uint64_t seed, uint32_t index, float u[3])
-{
-    for (uint32_t k = 0; k < 3; ++k) u[k] = dc_random_uniform(seed, DC_STREAM_LIGHT, 3 * index + k);
-}
+                         const dc_sample_u *u, uint32_t index, int tracking, dc_light_acc *acc);
 /* The DC_VISIBLE_* bit of an estimate's primary ray. */
 static inline uint32_t dc_visibility_of(dc_ray_type type)
 {
@@ -507,8 +567,9 @@ void dc_phase_ref_get(const dc_context *ctx, const dc_phase_ref *ref, dc_phase *
 
 /*==== Low-discrepancy points of one ray (sobol.c) ==========================*/
 
-/* Dimensions of the point set: the distance, the light's three uniforms,
- * the choice of distance technique (one-sample MIS), one spare. */
+/* Dimensions the estimator uses of the point set: the distance, the
+ * light's three uniforms, the choice of distance technique (one-sample
+ * MIS), one spare. The table has DC_SOBOL_MAX_DIMS. */
 #define DC_SOBOL_DIMS 6
 enum { DC_DIM_DISTANCE = 0, DC_DIM_LIGHT = 1, DC_DIM_TECHNIQUE = 4 };
 

@@ -9,6 +9,7 @@
  * active there. One sample point per step; each volume is evaluated for a
  * whole batch of points in one call and the closures are summed.
  */
+#include <float.h> /* FLT_MAX */
 #include <math.h>
 #include <string.h>
 
@@ -66,6 +67,26 @@ dc_status dc_march_options_check(dc_segments *seg, const dc_march_options *opt, 
     return DC_OK;
 }
 
+dc_status dc_ray_call_begin(dc_segments *seg, const dc_context *ctx, const dc_ray *ray, const dc_march_options **opt,
+                            dc_march_options *defaults, const char *what, dc_ray_unit *r)
+{
+    if (!ctx || !ray)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", what, ctx ? "ray" : "ctx");
+    if (ctx != seg->ctx)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "%s: the segments buffer belongs to another context",
+                                what);
+    if (!ctx->committed)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_OPERATION,
+                                "%s: context is not committed (call dc_context_commit first)", what);
+    if (!*opt) {
+        dc_march_options_init(defaults);
+        *opt = defaults;
+    }
+    dc_status st = dc_march_options_check(seg, *opt, what);
+    if (st != DC_OK) return st;
+    return dc_ray_normalize(seg, ray, r);
+}
+
 dc_status dc_ray_normalize(dc_segments *seg, const dc_ray *ray, dc_ray_unit *out)
 {
     for (int k = 0; k < 3; ++k)
@@ -109,21 +130,25 @@ static dc_status scratch_reserve(const dc_context *ctx, dc_walk_scratch *s, uint
         s->mix = (dc_phase *)dc_alloc(ctx, DC_BATCH * sizeof(dc_phase));
         if (!s->mix) return DC_ERROR_OUT_OF_MEMORY;
     }
+    if (ctx->has_spans && !s->spans) {
+        s->spans = (dc_span *)dc_alloc(ctx, DC_SPANS_CAPACITY * sizeof(dc_span));
+        if (!s->spans) return DC_ERROR_OUT_OF_MEMORY;
+    }
     if (n <= s->cap) return DC_OK;
     dc_interval *iv = (dc_interval *)dc_alloc(ctx, n * sizeof *iv);
-    float *b = (float *)dc_alloc(ctx, 2 * n * sizeof *b);
+    dc_walk_event *ev = (dc_walk_event *)dc_alloc(ctx, 2 * n * sizeof *ev);
     uint32_t *a = (uint32_t *)dc_alloc(ctx, n * sizeof *a);
-    if (!iv || !b || !a) {
+    if (!iv || !ev || !a) {
         dc_free(ctx, iv);
-        dc_free(ctx, b);
+        dc_free(ctx, ev);
         dc_free(ctx, a);
         return DC_ERROR_OUT_OF_MEMORY;
     }
     dc_free(ctx, s->intervals);
-    dc_free(ctx, s->bounds);
+    dc_free(ctx, s->events);
     dc_free(ctx, s->active);
     s->intervals = iv;
-    s->bounds = b;
+    s->events = ev;
     s->active = a;
     s->cap = n;
     return DC_OK;
@@ -132,10 +157,11 @@ static dc_status scratch_reserve(const dc_context *ctx, dc_walk_scratch *s, uint
 void dc_walk_scratch_free(const dc_context *ctx, dc_walk_scratch *s)
 {
     dc_free(ctx, s->intervals);
-    dc_free(ctx, s->bounds);
+    dc_free(ctx, s->events);
     dc_free(ctx, s->active);
     dc_free(ctx, s->batch);
     dc_free(ctx, s->mix);
+    dc_free(ctx, s->spans);
     memset(s, 0, sizeof *s);
 }
 
@@ -167,7 +193,32 @@ static int ray_box(const float o[3], const float d[3], const float lo[3], const 
     return 1;
 }
 
-/* Fill scratch->intervals with the ray's intervals through every volume;
+/* The occupied spans of one volume's interval [t0, t1] (a shader with
+ * spans()); -1 when it has none or declines. Spans are clipped to the
+ * interval; ones that end up empty are dropped. */
+static int32_t volume_spans(const dc_volume *v, const dc_interval *iv, float t0, float t1, dc_span *spans)
+{
+    if (!v->shader->spans) return -1;
+    uint32_t count = 0;
+    dc_spans_args a = {DC_ABI_HEADER(dc_spans_args), v->instance, iv->org, iv->dir, t0, t1, DC_SPANS_CAPACITY,
+                       &count, spans};
+    if (v->shader->spans(&a) != DC_OK || count > DC_SPANS_CAPACITY) return -1;
+    uint32_t kept = 0;
+    float last = t0;
+    for (uint32_t k = 0; k < count; ++k) {
+        dc_span sp = spans[k];
+        if (!(sp.t0 >= last)) sp.t0 = last; /* overlapping or unsorted: clip to what is left */
+        if (sp.t1 > t1) sp.t1 = t1;
+        if (!(sp.t1 > sp.t0)) continue;
+        if (sp.samples < 1) sp.samples = 1;
+        spans[kept++] = sp;
+        last = sp.t1;
+    }
+    return (int32_t)kept;
+}
+
+/* Fill scratch->intervals with the ray's intervals through every volume
+ * it sees, one per occupied span of shaders that describe their spans;
  * returns how many. Only tracking walks read the majorant, and a shader's
  * majorant() can cost as much as several eval() points (a brick walk), so
  * marching walks never call it. */
@@ -179,14 +230,43 @@ static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, fl
         const dc_volume *v = ctx->volumes[i];
         if (!(v->visibility & visibility)) continue;
         dc_interval *iv = &s->intervals[n];
-        dc_affine_point(&v->to_object, ray->org, iv->org);
-        dc_affine_vector(&v->to_object, ray->dir, iv->dir);
+        if (v->motion_count) { /* a moving volume: its transform at the ray's time */
+            dc_affine to_object;
+            dc_volume_to_object(v, ray->time, &to_object);
+            dc_affine_point(&to_object, ray->org, iv->org);
+            dc_affine_vector(&to_object, ray->dir, iv->dir);
+        } else {
+            dc_affine_point(&v->to_object, ray->org, iv->org);
+            dc_affine_vector(&v->to_object, ray->dir, iv->dir);
+        }
         float t0 = ray->tmin, t1 = ray->tmax;
         if (!ray_box(iv->org, iv->dir, v->lower, v->upper, &t0, &t1)) continue;
         dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), v->instance, iv->org, iv->dir, t0, t1};
         iv->majorant = 0.0f;
+        iv->volume = v;
         dc_volume *locked = v->has_lock ? (dc_volume *)v : NULL;
         if (locked) pthread_mutex_lock(&locked->lock);
+        const int32_t nspans = volume_spans(v, iv, t0, t1, s->spans);
+        if (nspans >= 0) {
+            float whole = -1.0f; /* the interval's majorant, asked once if a span has none */
+            for (int32_t k = 0; k < nspans; ++k) {
+                const dc_span *sp = &s->spans[k];
+                dc_interval *out = &s->intervals[n + (uint32_t)k];
+                *out = *iv;
+                out->t0 = sp->t0;
+                out->t1 = sp->t1;
+                out->step = (sp->t1 - sp->t0) / ((float)sp->samples * rate);
+                if (tracking) {
+                    if (!(sp->majorant >= 0.0f) && whole < 0.0f &&
+                        v->shader->majorant(&a, &whole) != DC_OK)
+                        whole = INFINITY;
+                    out->majorant = sp->majorant >= 0.0f ? sp->majorant : whole;
+                }
+            }
+            if (locked) pthread_mutex_unlock(&locked->lock);
+            n += (uint32_t)nspans;
+            continue;
+        }
         uint32_t samples = v->shader->samples(&a);
         if (tracking && v->shader->majorant(&a, &iv->majorant) != DC_OK) iv->majorant = INFINITY;
         if (locked) pthread_mutex_unlock(&locked->lock);
@@ -194,18 +274,19 @@ static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, fl
         iv->t0 = t0;
         iv->t1 = t1;
         iv->step = (t1 - t0) / ((float)samples * rate);
-        iv->volume = v;
         ++n;
     }
     return n;
 }
 
-static void sort_floats(float *v, uint32_t n)
+/* Sort the walk's events by t: insertion sort, linear on what is almost
+ * sorted already (the spans of one volume come in order). */
+static void sort_events(dc_walk_event *v, uint32_t n)
 {
     for (uint32_t i = 1; i < n; ++i) {
-        float x = v[i];
+        dc_walk_event x = v[i];
         uint32_t j = i;
-        while (j > 0 && v[j - 1] > x) {
+        while (j > 0 && v[j - 1].t > x.t) {
             v[j] = v[j - 1];
             --j;
         }
@@ -393,6 +474,21 @@ static uint64_t eval_batch(const dc_context *ctx, dc_walk_scratch *s, uint32_t n
 
 /*==== The walk =============================================================*/
 
+/* Take n points from the estimate's budget; 0 (and counted as capped)
+ * when it is spent: the walk then stops. */
+static int spend(dc_walk *w, uint32_t n)
+{
+    dc_segments *seg = w->seg;
+    if (seg->budget == UINT64_MAX) return 1;
+    if (seg->budget < n) {
+        seg->budget = 0;
+        seg->capped++;
+        return 0;
+    }
+    seg->budget -= n;
+    return 1;
+}
+
 /* The host cancelled: the walk stops with DC_ERROR_CANCELLED. */
 static dc_status walk_cancelled(dc_walk *w)
 {
@@ -418,7 +514,9 @@ static int track_piece(dc_walk *w, dc_walk_scratch *s, uint32_t nactive, float a
     for (;;) {
         const float u = dc_random_uniform(w->ray->seed, DC_STREAM_TRACKING, (*counter)++);
         x -= log1p(-(double)u) / rate;
+        const int capped = budget == 0 && x < e;
         const int done = !(x < e) || budget-- == 0;
+        if (capped) w->seg->capped++;
         if (!done) {
             b->t[n] = b->t0[n] = b->t1[n] = (float)x;
             b->majorant[n] = rate;
@@ -429,6 +527,7 @@ static int track_piece(dc_walk *w, dc_walk_scratch *s, uint32_t nactive, float a
                 *status = walk_cancelled(w);
                 return 1;
             }
+            if (!spend(w, n)) return 1;
             *points += eval_batch(w->ctx, s, nactive, b, n, w->ray->time, w->lit, &w->seg->stats.sanitized);
             if (w->fn(w->user, b, n)) return 1;
             n = 0;
@@ -446,7 +545,7 @@ dc_status dc_walk_ray(dc_walk *w)
     w->tend = ray->tmin;
     if (dc_cancelled(ctx)) return walk_cancelled(w);
     if (ctx->volume_count == 0 || !(ray->tmax > ray->tmin)) return DC_OK;
-    if (scratch_reserve(ctx, s, ctx->volume_count, w->lit && ctx->volume_count > 1) != DC_OK)
+    if (scratch_reserve(ctx, s, ctx->max_intervals, w->lit && ctx->volume_count > 1) != DC_OK)
         return dc_segments_fail(w->seg, DC_ERROR_OUT_OF_MEMORY, "ray march: out of memory");
 
     if (w->tracking) {
@@ -458,15 +557,23 @@ dc_status dc_walk_ray(dc_walk *w)
     }
     uint32_t nint = find_intervals(ctx, ray, opt->step_rate, w->tracking, w->visibility, s);
     if (nint == 0) return DC_OK;
+    /* The ray is cut at every interval's ends; a sweep over them keeps the
+     * set of intervals active in each piece. */
     for (uint32_t i = 0; i < nint; ++i) {
-        s->bounds[2 * i] = s->intervals[i].t0;
-        s->bounds[2 * i + 1] = s->intervals[i].t1;
+        /* A box far out under an extreme transform can put an end past the
+         * float range (Inf, or NaN from Inf - Inf): keep the ends finite,
+         * so that step placement never computes Inf * 0. */
+        if (!(s->intervals[i].t0 >= -FLT_MAX)) s->intervals[i].t0 = -FLT_MAX;
+        if (!(s->intervals[i].t1 <= FLT_MAX)) s->intervals[i].t1 = FLT_MAX;
+        s->events[2 * i].t = s->intervals[i].t0;
+        s->events[2 * i].code = 2 * i;     /* even: enters */
+        s->events[2 * i + 1].t = s->intervals[i].t1;
+        s->events[2 * i + 1].code = 2 * i + 1; /* odd: leaves */
         if (s->intervals[i].t1 > w->tend) w->tend = s->intervals[i].t1;
     }
-    sort_floats(s->bounds, 2 * nint);
+    sort_events(s->events, 2 * nint);
 
     dc_batch *b = s->batch;
-    const uint32_t cap = w->batch;
     const float ray_jitter =
         opt->jitter == DC_JITTER_PER_RAY ? dc_random_uniform(ray->seed, DC_STREAM_RAY_JITTER, 0) : 0.5f;
     /* dc_random_uniform(seed, stream, i) is hash(key + i) with this key:
@@ -475,19 +582,25 @@ dc_status dc_walk_ray(dc_walk *w)
     uint64_t *points = w->shadow ? &w->seg->stats.shadow_points : &w->seg->stats.shader_points;
     uint64_t *sanitized = &w->seg->stats.sanitized;
     uint32_t step_index = 0, steps_left = opt->max_steps;
+    int capped = 0;
 
+    uint32_t nactive = 0;
     for (uint32_t k = 0; k + 1 < 2 * nint; ++k) {
-        const float a = s->bounds[k], e = s->bounds[k + 1];
-        if (!(e > a)) continue;
-        uint32_t nactive = 0;
-        float h = INFINITY;
-        for (uint32_t i = 0; i < nint; ++i) {
-            if (s->intervals[i].t0 <= a && s->intervals[i].t1 >= e) {
-                s->active[nactive++] = i;
-                if (s->intervals[i].step < h) h = s->intervals[i].step;
-            }
+        const uint32_t code = s->events[k].code;
+        if (code & 1u) { /* leaves: drop it from the active set */
+            for (uint32_t j = 0; j < nactive; ++j)
+                if (s->active[j] == code >> 1) {
+                    s->active[j] = s->active[--nactive];
+                    break;
+                }
+        } else {
+            s->active[nactive++] = code >> 1;
         }
-        if (nactive == 0) continue;
+        const float a = s->events[k].t, e = s->events[k + 1].t;
+        if (!(e > a) || nactive == 0) continue;
+        float h = INFINITY;
+        for (uint32_t j = 0; j < nactive; ++j)
+            if (s->intervals[s->active[j]].step < h) h = s->intervals[s->active[j]].step;
         if (w->tracking) {
             dc_status st = DC_OK;
             if (track_piece(w, s, nactive, a, e, &step_index, &st)) return st;
@@ -496,13 +609,20 @@ dc_status dc_walk_ray(dc_walk *w)
         /* The finest step rules; the slack keeps an exact count from
          * rounding up to one more step. */
         double want = ceil((double)(e - a) / (double)h - 1e-4);
-        uint32_t nsteps = want < 1.0 ? 1u : want > (double)steps_left ? steps_left : (uint32_t)want;
+        if (want > (double)steps_left && !capped) {
+            capped = 1; /* the rest of the ray gets one step per piece */
+            w->seg->capped++;
+        }
+        /* NaN (a step of Inf/Inf under an extreme transform) takes one step. */
+        uint32_t nsteps = !(want >= 1.0) ? 1u : want > (double)steps_left ? steps_left : (uint32_t)want;
         if (nsteps == 0) nsteps = 1;
         steps_left = steps_left > nsteps ? steps_left - nsteps : 1;
         const double dt = ((double)e - (double)a) / nsteps;
 
-        for (uint32_t first = 0; first < nsteps; first += cap) {
-            uint32_t n = nsteps - first < cap ? nsteps - first : cap;
+        /* w->batch is read per batch: a recording march that may soon end
+         * by roulette asks for smaller ones. */
+        for (uint32_t first = 0, n = 0; first < nsteps; first += n) {
+            n = nsteps - first < w->batch ? nsteps - first : w->batch;
             /* Both ends from the same formula, so steps tile exactly. */
             for (uint32_t i = 0; i < n; ++i) b->t0[i] = (float)(a + dt * (double)(first + i));
             for (uint32_t i = 0; i + 1 < n; ++i) b->t1[i] = b->t0[i + 1];
@@ -517,6 +637,7 @@ dc_status dc_walk_ray(dc_walk *w)
             }
             step_index += n;
             if (dc_cancelled(ctx)) return walk_cancelled(w);
+            if (!spend(w, n)) return DC_OK;
             *points += eval_batch(ctx, s, nactive, b, n, ray->time, w->lit, sanitized);
             if (!w->shadow) w->seg->stats.steps += n;
             if (w->fn(w->user, b, n)) return DC_OK;

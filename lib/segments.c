@@ -19,6 +19,7 @@ dc_status dc_segments_create(const dc_context *ctx, dc_segments **out)
     dc_segments *seg = (dc_segments *)dc_calloc(ctx, sizeof *seg);
     if (!seg) return DC_ERROR_OUT_OF_MEMORY;
     seg->ctx = ctx;
+    seg->budget = UINT64_MAX;
     *out = seg;
     return DC_OK;
 }
@@ -56,16 +57,32 @@ void dc_segments_stats(const dc_segments *seg, dc_stats *out)
 
 void dc_segments_reset_stats(dc_segments *seg)
 {
-    if (seg) memset(&seg->stats, 0, sizeof seg->stats);
+    if (!seg) return;
+    memset(&seg->stats, 0, sizeof seg->stats);
+    seg->capped = 0;
+}
+
+dc_status dc_segments_counters(const dc_segments *seg, dc_counters *out)
+{
+    if (!seg || !out || out->struct_size < DC_END_OF(dc_counters, capped)) return DC_ERROR_INVALID_ARGUMENT;
+    out->stats = seg->stats;
+    out->capped = seg->capped;
+    return DC_OK;
 }
 
 /*==== Recording ============================================================*/
 
 typedef struct recorder {
     dc_segments *seg;
-    double tau[3]; /* optical depth up to the end of the last step */
+    dc_walk *walk;
+    double tau[3]; /* optical depth up to the end of the last step, less the
+                      log of the roulette weight */
     double T[3];   /* exp(-tau), kept as a running product */
     double mass;   /* scatter mass up to the end of the last step */
+    double thr;    /* Russian roulette below this max-channel T; 0: never */
+    double log_tmax; /* log of the largest channel of T after the last batch */
+    uint64_t seed;
+    uint32_t decisions;
     dc_status status;
     /* Scratch for the segments one batch appends, channel by channel: each
      * one's optical depth od, transmittance e = exp(-od) and scatter weight
@@ -234,7 +251,8 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
         nkept += kept[i];
     }
     if (nkept == 0) return 0; /* empty space: nothing to record */
-    const uint32_t base = seg->count, k = append_steps(seg, b, kept, n, nkept, base);
+    const uint32_t base = seg->count;
+    uint32_t k = append_steps(seg, b, kept, n, nkept, base);
     const dc_record *o = &seg->rec;
     if (seg->camera.mix_count && keep_mixtures(seg, base, k) != DC_OK) {
         r->status = DC_ERROR_OUT_OF_MEMORY;
@@ -262,7 +280,9 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
     double mass = r->mass;
     float *restrict tau0[3] = {o->tau0[0] + base, o->tau0[1] + base, o->tau0[2] + base};
     double *restrict cdf = seg->cdf + base;
-    for (uint32_t j = 0; j < k; ++j) {
+    uint32_t j = 0;
+    int killed = 0;
+    for (; j < k; ++j) {
         double m = 0.0;
         for (int c = 0; c < 3; ++c) {
             tau0[c][j] = (float)tau[c];
@@ -272,7 +292,25 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
         }
         mass += m * (1.0 / 3.0);
         cdf[j] = mass;
+        /* Russian roulette past each segment once the largest channel of T
+         * (roulette weight included) is below the threshold: survive with
+         * q = T_max / thr, the rest of the ray carrying 1/q in its T (so in
+         * everything computed from the record); or end the record here. */
+        const double tmax_c = T[0] > T[1] ? (T[0] > T[2] ? T[0] : T[2]) : (T[1] > T[2] ? T[1] : T[2]);
+        if (tmax_c < r->thr) {
+            const double q = tmax_c / r->thr;
+            if ((double)dc_random_uniform(r->seed, DC_STREAM_CAMERA_ROULETTE, r->decisions++) >= q) {
+                killed = 1;
+                ++j;
+                break;
+            }
+            for (int c = 0; c < 3; ++c) {
+                T[c] /= q;
+                tau[c] += log(q);
+            }
+        }
     }
+    k = j;
     for (int c = 0; c < 3; ++c) {
         r->tau[c] = tau[c];
         r->T[c] = T[c];
@@ -280,23 +318,45 @@ static int record_steps(void *user, const dc_batch *b, uint32_t n)
     r->mass = mass;
     seg->count = base + k;
     seg->emissive |= emissive;
+    if (killed) {
+        seg->killed = o->t1[base + k - 1];
+        return 1;
+    }
+    /* With roulette, the next batch is about as long as the steps left
+     * until the threshold at the rate T fell over this one (at least 16,
+     * at most DC_BATCH), so that few evaluated points lie past the
+     * roulette's decision. */
+    if (r->thr > 0.0) {
+        double tmax_c = T[0] > T[1] ? T[0] : T[1];
+        tmax_c = tmax_c > T[2] ? tmax_c : T[2];
+        const double fall = (r->log_tmax - log(tmax_c)) / n; /* per step of this batch */
+        const double left = fall > 0.0 ? (log(tmax_c) - log(r->thr)) / fall : (double)DC_BATCH;
+        r->walk->batch = left >= DC_BATCH ? DC_BATCH : left <= 16.0 ? 16u : (uint32_t)left;
+        r->log_tmax = log(tmax_c);
+    }
     return 0;
 }
 
 dc_status dc_march_unit(const dc_context *ctx, const dc_ray_unit *r, const dc_march_options *opt,
-                        uint32_t visibility, dc_segments *seg)
+                        uint32_t visibility, int roulette, dc_segments *seg)
 {
     seg->count = 0;
     seg->mix_count = 0;
     seg->emissive = 0;
+    seg->killed = INFINITY;
     seg->stats.rays++;
     recorder rec;
     rec.seg = seg;
     for (int c = 0; c < 3; ++c) rec.tau[c] = 0.0, rec.T[c] = 1.0;
     rec.mass = 0.0;
+    rec.thr = roulette ? opt->rr_threshold : 0.0;
+    rec.log_tmax = 0.0;
+    rec.seed = r->seed;
+    rec.decisions = 0;
     rec.status = DC_OK;
-    dc_walk w = {.ctx = ctx, .seg = seg, .ray = r, .opt = opt, .batch = DC_BATCH, .visibility = visibility,
-                 .lit = 1, .fn = record_steps, .user = &rec};
+    dc_walk w = {.ctx = ctx, .seg = seg, .ray = r, .opt = opt, .batch = rec.thr > 0.0 ? 64 : DC_BATCH,
+                 .visibility = visibility, .lit = 1, .fn = record_steps, .user = &rec};
+    rec.walk = &w;
     dc_status st = dc_walk_ray(&w);
     if (st == DC_OK && rec.status != DC_OK)
         st = dc_segments_fail(seg, rec.status, "dc_march: out of memory recording segments");
@@ -321,27 +381,14 @@ dc_status dc_march_as(const dc_context *ctx, const dc_ray *ray, dc_ray_type type
     seg->count = 0;
     seg->emissive = 0;
     seg->tmin = seg->tmax = 0.0f;
-    if (!ctx || !ray)
-        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_march: %s is NULL", ctx ? "ray" : "ctx");
-    if (ctx != seg->ctx)
-        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT,
-                                "dc_march: the segments buffer belongs to another context");
-    if (!ctx->committed)
-        return dc_segments_fail(seg, DC_ERROR_INVALID_OPERATION,
-                                "dc_march: context is not committed (call dc_context_commit first)");
     dc_march_options defaults;
-    if (!opt) {
-        dc_march_options_init(&defaults);
-        opt = &defaults;
-    }
-    dc_status st = dc_march_options_check(seg, opt, "dc_march");
+    dc_ray_unit r;
+    dc_status st = dc_ray_call_begin(seg, ctx, ray, &opt, &defaults, "dc_march", &r);
     if (st != DC_OK) return st;
     if (type != DC_RAY_CAMERA && type != DC_RAY_INDIRECT)
         return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "dc_march_as: ray type %d is not a dc_ray_type value",
                                 (int)type);
-    dc_ray_unit r;
-    if ((st = dc_ray_normalize(seg, ray, &r)) != DC_OK) return st;
-    return dc_march_unit(ctx, &r, opt, dc_visibility_of(type), seg);
+    return dc_march_unit(ctx, &r, opt, dc_visibility_of(type), 0, seg);
 }
 
 /*==== Queries ==============================================================*/
@@ -380,6 +427,10 @@ void dc_segments_optical_depth(const dc_segments *seg, float t, float out[3])
 {
     out[0] = out[1] = out[2] = 0.0f;
     if (!seg) return;
+    if (t > seg->killed) { /* the record ended by roulette before t */
+        out[0] = out[1] = out[2] = INFINITY;
+        return;
+    }
     int32_t i = dc_segments_find(seg, t);
     if (i < 0) return;
     const dc_record *r = &seg->rec;
@@ -408,6 +459,37 @@ void dc_segments_emission(const dc_segments *seg, float out[3])
         }
     }
     for (int c = 0; c < 3; ++c) out[c] = (float)acc[c];
+}
+
+void dc_segments_depths(const dc_segments *seg, float *mean, float *first)
+{
+    *mean = *first = INFINITY;
+    const double total = seg->count ? seg->cdf[seg->count - 1] : 0.0;
+    if (!(total > 0.0)) return;
+    double moment = 0.0;
+    for (uint32_t i = 0; i < seg->count; ++i) {
+        dc_segment s;
+        dc_segment_load(seg, i, &s);
+        const double t0 = s.t0, len = (double)s.t1 - s.t0;
+        for (int c = 0; c < 3; ++c) {
+            if (!(s.sigma_s[c] > 0.0f)) continue;
+            if (*first == INFINITY) *first = s.t0;
+            /* int_0^len (t0 + d) A exp(-k d) dd, A = sigma_s T(t0): the
+             * mass times t0 plus the first moment of the exponential. */
+            const double A = (double)s.sigma_s[c] * exp(-(double)s.tau0[c]), k = (double)s.sigma_s[c] + s.sigma_a[c];
+            const double x = k * len;
+            double m0, m1; /* int_0^len exp(-k d) dd and int_0^len d exp(-k d) dd */
+            if (x < 1e-4) {
+                m0 = len * (1.0 - 0.5 * x);
+                m1 = len * len * (0.5 - x / 3.0);
+            } else {
+                m0 = -expm1(-x) / k;
+                m1 = (m0 - len * exp(-x)) / k;
+            }
+            moment += A * (t0 * m0 + m1) / 3.0;
+        }
+    }
+    *mean = (float)(moment / total);
 }
 
 float dc_segments_scatter_probability(const dc_segments *seg)

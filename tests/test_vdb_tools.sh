@@ -5,6 +5,7 @@
 set -u
 results=$1 plugin=$2 dcbake=$3 scratch=$4
 rm -rf "$scratch"; mkdir -p "$scratch" "$results"
+suite=${SUITE:-vdb_tools}
 passed=0 failed=0
 ok()  { passed=$((passed + 1)); echo "[       OK ] $1"; }
 bad() { failed=$((failed + 1)); echo "[  FAILED  ] $1"; }
@@ -34,6 +35,9 @@ expect_fail "unknown option" 2 "unknown option '--frobnicate'" -- --frobnicate 1
 expect_fail "no output" 2 "--output is required" -- --shader homogeneous
 expect_fail "no shader" 2 "--shader is required" -- -o "$out"
 expect_fail "bad resolution" 2 "--resolution '0'" -- --shader homogeneous --resolution 0 -o "$out"
+expect_fail "bad velocity" 2 "--velocity 'spin:1'|swirl:RATE" -- --shader homogeneous --velocity spin:1 -o "$out"
+expect_fail "velocity short" 2 "--velocity 'uniform:1,2'" -- --shader homogeneous --velocity uniform:1,2 -o "$out"
+expect_fail "velocity grid name" 2 "--grid 'vel'" -- --shader homogeneous --grid vel --velocity swirl:1 -o "$out"
 expect_fail "unknown shader" 1 "no shader 'nosuch'" -- --shader nosuch -o "$out"
 expect_fail "unknown parameter" 1 "no parameter 'colour'|sigma_s" -- \
     --shader homogeneous --param colour=1 -o "$out"
@@ -55,6 +59,6 @@ else bad "homogeneous bake failed"; fi
 leftovers=$(find "$scratch" -name '*.tmp-*' | wc -l)
 [ "$leftovers" -eq 0 ] && ok "no temporary files left" || bad "$leftovers temporary files left"
 
-echo "vdb_tools $passed $failed 0" > "$results/vdb_tools.result"
-echo "vdb_tools: $passed passed, $failed failed"
+echo "$suite $passed $failed 0" > "$results/$suite.result"
+echo "$suite: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -52,6 +52,10 @@ void vdbt_eval(const vdbt_instance *inst, uint32_t n, const float *px, const flo
                const float *pz, float *sigma_t, float *sigma_s_rgb /* 3n */,
                float *emission_rgb /* 3n */);
 
+/* The same for rays of shutter time `time` (vdbt_eval() uses 0). */
+void vdbt_eval_at(const vdbt_instance *inst, float time, uint32_t n, const float *px, const float *py,
+                  const float *pz, float *sigma_t, float *sigma_s_rgb, float *emission_rgb);
+
 /* The shader's bounds() (asserts DC_OK). */
 void vdbt_bounds(const vdbt_instance *inst, float lower[3], float upper[3]);
 
@@ -62,6 +66,11 @@ uint32_t vdbt_samples(const vdbt_instance *inst, const float org[3], const float
 /* The shader's majorant() over the same kind of interval. */
 float vdbt_majorant(const vdbt_instance *inst, const float org[3], const float dir[3], float t0,
                     float t1);
+
+/* The shader's spans() over the same kind of interval into spans[capacity];
+ * returns its status, *count the spans written. */
+dc_status vdbt_spans(const vdbt_instance *inst, const float org[3], const float dir[3], float t0,
+                     float t1, dc_span *spans, uint32_t capacity, uint32_t *count);
 
 #ifdef __cplusplus
 }

@@ -17,13 +17,18 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <sys/stat.h> /* stat: tell a missing file from a directory */
 
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/Interpolation.h> /* BoxSampler, PointSampler */
+#include <openvdb/tools/Count.h>         /* countActiveVoxels */
+#include <openvdb/tools/Interpolation.h> /* BoxSampler, PointSampler: velocity */
 
 #include "vdb_blackbody.h"
+#include "vdb_file.h"
+#include "vdb_reader.h"
 
 namespace dcvdb {
 
@@ -36,6 +41,7 @@ void initialize_library() { openvdb::initialize(); }
 struct SampledGrid {
     FloatGrid::ConstPtr grid;
     std::string name;
+    openvdb::math::Mat4d to_index; /* world -> index (the map is linear) */
 };
 
 struct Volume::Impl {
@@ -48,9 +54,24 @@ struct Volume::Impl {
     /* Max density per brick of BRICK^3 voxels (coarse index = voxel index
      * / BRICK), background = the max over the whole grid's background. */
     FloatGrid::Ptr brick_max;
+    /* For spans(): per brick, the max of brick_max over it and its 26
+     * neighbours (what a sample inside it can read), and the same for the
+     * emission grid; null when spans are not offered. */
+    FloatGrid::Ptr reach, emission_reach;
     vdb_blackbody_table blackbody;
+    /* Velocity blur: the grid (null when off), its world-to-index map, and
+     * the furthest any lookup point is moved within the shutter (object
+     * units). */
+    openvdb::Vec3SGrid::ConstPtr velocity;
+    openvdb::math::Mat4d velocity_to_index;
+    double motion_reach = 0.0;
 
-    template <class Sampler> void eval_with(const dc_eval_args &args) const;
+    template <bool Nearest> void eval_with(const dc_eval_args &args) const;
+    /* The closure of points [first, first + n) of the batch, read at
+     * (px, py, pz)[0, n). */
+    template <bool Nearest>
+    void eval_points(const dc_eval_args &args, uint32_t first, uint32_t n, const float *px, const float *py,
+                     const float *pz) const;
 };
 
 namespace {
@@ -73,21 +94,14 @@ void check_readable(const std::string &label, const std::string &path)
 }
 
 /* "density (float), vel (vec3s)": what a file offers, for messages. */
-std::string list_grids(openvdb::io::File &file)
+std::string list_grids(const VdbFile &file)
 {
+    std::vector<std::string> names;
+    for (const VdbFile::Grid &g : file.grids()) names.push_back(g.name + " (" + g.value_type + ")");
+    std::sort(names.begin(), names.end());
     std::ostringstream out;
-    bool first = true;
-    for (auto it = file.beginName(); it != file.endName(); ++it) {
-        if (!first) out << ", ";
-        first = false;
-        out << it.gridName();
-        try {
-            out << " (" << file.readGridMetadata(it.gridName())->valueType() << ")";
-        } catch (const openvdb::Exception &) {
-            /* the name alone will do */
-        }
-    }
-    return first ? std::string("none") : out.str();
+    for (size_t i = 0; i < names.size(); ++i) out << (i ? ", " : "") << names[i];
+    return names.empty() ? std::string("none") : out.str();
 }
 
 /* Max over every value a sampler can read (active or not, and the
@@ -115,6 +129,9 @@ FloatGrid::Ptr brick_maxima(const FloatGrid &grid)
             const openvdb::Coord c = it.getCoord() >> BRICK_LOG2;
             if (!acc.isValueOn(c) || acc.getValue(c) < v) acc.setValue(c, v);
         } else {
+            /* Tiles at or below the background cannot raise a brick's
+             * bound; they are most of a sparse tree's values. */
+            if (v <= coarse->background()) continue;
             openvdb::CoordBBox box;
             it.getBoundingBox(box);
             coarse->tree().fill(openvdb::CoordBBox(box.min() >> BRICK_LOG2,
@@ -123,6 +140,42 @@ FloatGrid::Ptr brick_maxima(const FloatGrid &grid)
         }
     }
     return coarse;
+}
+
+/* The max over each brick and its neighbours within radius bricks (1: the
+ * 26 around it), as a coarse grid of the same layout: the bound of what a
+ * trilinear sample inside the brick can read, found with one lookup. Only positive maxima count (spans need a
+ * background of 0, and the inactive tiles of 0 around the data would
+ * otherwise be grown into leaves). Tiles (boxes of bricks) are grown by one
+ * brick and filled lowest first, since a fill overwrites; single bricks are
+ * then merged by max. */
+FloatGrid::Ptr dilated(const FloatGrid &coarse, int radius)
+{
+    FloatGrid::Ptr out = FloatGrid::create(coarse.background());
+    std::vector<std::pair<float, openvdb::CoordBBox>> tiles;
+    for (auto it = coarse.tree().cbeginValueOn(); it; ++it) {
+        if (it.isVoxelValue() || !(*it > 0.0f)) continue;
+        openvdb::CoordBBox box;
+        it.getBoundingBox(box);
+        tiles.emplace_back(*it, openvdb::CoordBBox(box.min().offsetBy(-radius), box.max().offsetBy(radius)));
+    }
+    std::sort(tiles.begin(), tiles.end(),
+              [](const std::pair<float, openvdb::CoordBBox> &a,
+                 const std::pair<float, openvdb::CoordBBox> &b) { return a.first < b.first; });
+    for (const auto &t : tiles) out->tree().fill(t.second, t.first, true);
+    auto acc = out->getAccessor();
+    for (auto it = coarse.tree().cbeginValueOn(); it; ++it) {
+        if (!it.isVoxelValue() || !(*it > 0.0f)) continue;
+        const float v = *it;
+        const openvdb::Coord c = it.getCoord();
+        for (int dz = -radius; dz <= radius; ++dz)
+            for (int dy = -radius; dy <= radius; ++dy)
+                for (int dx = -radius; dx <= radius; ++dx) {
+                    const openvdb::Coord n = c.offsetBy(dx, dy, dz);
+                    if (!acc.isValueOn(n) || acc.getValue(n) < v) acc.setValue(n, v);
+                }
+    }
+    return out;
 }
 
 /* Max over the bricks the index-space segment a -> b passes through and
@@ -168,52 +221,55 @@ float max_along(const FloatGrid &coarse, const Vec3d &a, const Vec3d &b, float f
     return m;
 }
 
-/* Read one scalar grid by name, as float, and check it is usable. */
-FloatGrid::ConstPtr read_grid(openvdb::io::File &file, const std::string &label,
-                              const std::string &path, const char *param,
-                              const std::string &name)
+/* The velocity grid called name (a vec3s or vec3d grid, converted once to
+ * float), checked as read_grid() checks the scalar ones. */
+openvdb::Vec3SGrid::Ptr read_velocity_grid(const VdbFile &file, const std::string &label,
+                                           const std::string &path, const std::string &name)
 {
-    bool present = false;
-    for (auto it = file.beginName(); it != file.endName(); ++it)
-        if (it.gridName() == name) present = true;
-    if (!present)
-        throw Error(DC_ERROR_INVALID_ARGUMENT,
-                    label + ": " + param + " " + quoted(name) + " is not in " + quoted(path) +
-                        "; its grids are: " + list_grids(file));
-
+    const VdbFile::Grid *g = file.find(name);
+    if (!g)
+        throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": velocity_grid " + quoted(name) + " is not in " +
+                                                   quoted(path) + "; its grids are: " + list_grids(file));
     const std::string where = "grid " + quoted(name) + " of " + quoted(path);
-    std::string type;
-    openvdb::GridBase::Ptr base;
-    try {
-        type = file.readGridMetadata(name)->valueType();
-        if (type != "float" && type != "double")
-            throw Error(DC_ERROR_INVALID_ARGUMENT,
-                        label + ": " + where + " holds " + type + " values, but " + param +
-                            " needs a scalar grid (float or double)");
-        base = file.readGrid(name);
-    } catch (const openvdb::Exception &e) {
-        throw Error(DC_ERROR_IO, label + ": cannot read " + where + ": " + e.what());
-    }
-
-    FloatGrid::Ptr grid = openvdb::gridPtrCast<FloatGrid>(base);
+    const std::string &type = g->value_type;
+    if (type != "vec3s" && type != "vec3d")
+        throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": " + where + " holds " + type +
+                                                   " values, but velocity_grid needs a vector grid (vec3s "
+                                                   "or vec3d)");
+    openvdb::GridBase::Ptr base = file.read(*g); /* throws Error naming the file and grid */
+    openvdb::Vec3SGrid::Ptr grid = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base);
     if (!grid) {
-        /* double: convert once, values rounded to float */
-        openvdb::DoubleGrid::Ptr dgrid = openvdb::gridPtrCast<openvdb::DoubleGrid>(base);
+        openvdb::Vec3DGrid::Ptr dgrid = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base);
         if (!dgrid)
             throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": " + where + " of type " + type +
-                                                       " could not be read as a scalar grid");
-        auto tree = std::make_shared<openvdb::FloatTree>(dgrid->tree());
-        grid = FloatGrid::create(tree);
+                                                       " could not be read as a vector grid");
+        grid = openvdb::Vec3SGrid::create(std::make_shared<openvdb::Vec3STree>(dgrid->tree()));
         grid->setTransform(dgrid->transform().copy());
         grid->setName(name);
     }
-    if (grid->activeVoxelCount() == 0)
-        throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": " + where + " has no active voxels");
     if (!grid->transform().isLinear())
         throw Error(DC_ERROR_UNSUPPORTED,
                     label + ": " + where + " has a non-linear (frustum) transform, which this "
                                            "shader does not support");
     return grid;
+}
+
+/* The largest speed in the velocity grid: every value a sampler can read. */
+double max_speed(const openvdb::Vec3SGrid &grid)
+{
+    double m = grid.background().length();
+    for (auto it = grid.tree().cbeginValueAll(); it; ++it) m = std::max(m, (double)it->length());
+    return m;
+}
+
+/* An upper bound of how many index units one object unit can span under
+ * grid's map: the Frobenius norm of its inverse linear part. */
+double index_stretch(const openvdb::math::Mat4d &to_index)
+{
+    double f = 0.0;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) f += to_index(r, c) * to_index(r, c);
+    return std::sqrt(f);
 }
 
 /* The box around grid's active voxels in world space: the 8 corners of the
@@ -236,6 +292,62 @@ void world_bounds(const FloatGrid &grid, double pad, float lower[3], float upper
             upper[k] = std::max(upper[k], std::nextafter((float)w[k], INFINITY));
         }
     }
+}
+
+/* Read one scalar grid by name, as float, and check it is usable. */
+FloatGrid::ConstPtr read_grid(const VdbFile &file, const std::string &label,
+                              const std::string &path, const char *param,
+                              const std::string &name)
+{
+    const VdbFile::Grid *g = file.find(name);
+    if (!g)
+        throw Error(DC_ERROR_INVALID_ARGUMENT,
+                    label + ": " + param + " " + quoted(name) + " is not in " + quoted(path) +
+                        "; its grids are: " + list_grids(file));
+
+    const std::string where = "grid " + quoted(name) + " of " + quoted(path);
+    const std::string &type = g->value_type;
+    if (type != "float" && type != "double")
+        throw Error(DC_ERROR_INVALID_ARGUMENT,
+                    label + ": " + where + " holds " + type + " values, but " + param +
+                        " needs a scalar grid (float or double)");
+    openvdb::GridBase::Ptr base = file.read(*g); /* throws Error naming the file and grid */
+
+    FloatGrid::Ptr grid = openvdb::gridPtrCast<FloatGrid>(base);
+    if (!grid) {
+        /* double: convert once, values rounded to float */
+        openvdb::DoubleGrid::Ptr dgrid = openvdb::gridPtrCast<openvdb::DoubleGrid>(base);
+        if (!dgrid)
+            throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": " + where + " of type " + type +
+                                                       " could not be read as a scalar grid");
+        auto tree = std::make_shared<openvdb::FloatTree>(dgrid->tree());
+        grid = FloatGrid::create(tree);
+        grid->setTransform(dgrid->transform().copy());
+        grid->setName(name);
+    }
+    /* Serial: OpenVDB's threaded count runs on TBB, which is not worth a
+     * thread pool here (and is invisible to ThreadSanitizer). */
+    if (openvdb::tools::countActiveVoxels(grid->tree(), /*threaded=*/false) == 0)
+        throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": " + where + " has no active voxels");
+    if (!grid->transform().isLinear())
+        throw Error(DC_ERROR_UNSUPPORTED,
+                    label + ": " + where + " has a non-linear (frustum) transform, which this "
+                                           "shader does not support");
+    /* A transform the file may have garbled: voxels of finite, non-zero
+     * size whose box stays inside single precision. */
+    const Vec3d voxel = grid->voxelSize();
+    float lo[3], hi[3];
+    world_bounds(*grid, 1.0, lo, hi);
+    bool finite = std::isfinite(voxel[0]) && std::isfinite(voxel[1]) && std::isfinite(voxel[2]) &&
+                  voxel[0] > 0.0 && voxel[1] > 0.0 && voxel[2] > 0.0;
+    for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(lo[k]) && std::isfinite(hi[k]);
+    if (!finite) {
+        std::ostringstream msg;
+        msg << label << ": " << where << " has a transform with voxels of size " << voxel
+            << " whose box is not finite in single precision (the file may be corrupt)";
+        throw Error(DC_ERROR_INVALID_ARGUMENT, msg.str());
+    }
+    return grid;
 }
 
 } // namespace
@@ -263,13 +375,9 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
                         " only colours emission, but emission_grid is empty");
     check_readable(label, path);
 
-    openvdb::io::File file(path);
-    try {
-        file.open(/*delayLoad=*/false); /* read everything now: no lazy I/O in eval */
-    } catch (const openvdb::Exception &e) {
-        throw Error(DC_ERROR_IO, label + ": " + quoted(path) + " is not a readable VDB file (" +
-                                     e.what() + ")");
-    }
+    /* Every length and offset checked against the file, every grid read in
+     * full now (no lazy I/O in eval) from its own bytes only. */
+    VdbFile file(label, path);
 
     /* Each grid is read once even when several parameters name it. */
     std::map<std::string, FloatGrid::ConstPtr> loaded;
@@ -278,6 +386,12 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
         auto it = loaded.find(name);
         slot.grid = it != loaded.end() ? it->second : read_grid(file, label, path, param, name);
         slot.name = name;
+        try {
+            slot.to_index = slot.grid->transform().baseMap()->getAffineMap()->getMat4().inverse();
+        } catch (const openvdb::Exception &) {
+            throw Error(DC_ERROR_INVALID_ARGUMENT,
+                        label + ": grid " + quoted(name) + " of " + quoted(path) + " has a singular transform");
+        }
         loaded[name] = slot.grid;
         if (slot.grid->background() != 0.0f && host && host->log) {
             std::ostringstream msg;
@@ -290,7 +404,23 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
     use(impl->density, "density_grid", settings.density_grid);
     use(impl->emission, "emission_grid", settings.emission_grid);
     use(impl->temperature, "temperature_grid", settings.temperature_grid);
-    file.close();
+    if (!settings.velocity_grid.empty()) {
+        if (!(settings.shutter_open <= settings.shutter_close))
+            throw Error(DC_ERROR_INVALID_ARGUMENT,
+                        label + ": shutter_open " + std::to_string(settings.shutter_open) +
+                            " is after shutter_close " + std::to_string(settings.shutter_close));
+        openvdb::Vec3SGrid::Ptr v = read_velocity_grid(file, label, path, settings.velocity_grid);
+        try {
+            impl->velocity_to_index = v->transform().baseMap()->getAffineMap()->getMat4().inverse();
+        } catch (const openvdb::Exception &) {
+            throw Error(DC_ERROR_INVALID_ARGUMENT, label + ": grid " + quoted(settings.velocity_grid) + " of " +
+                                                       quoted(path) + " has a singular transform");
+        }
+        const double dt = std::max(std::fabs((double)settings.shutter_open - settings.velocity_time),
+                                   std::fabs((double)settings.shutter_close - settings.velocity_time));
+        impl->motion_reach = max_speed(*v) * std::fabs((double)settings.velocity_scale) * dt;
+        impl->velocity = v;
+    }
 
     /* Trilinear weights reach one voxel beyond a centre, nearest half one. */
     const double pad = settings.interpolation == Interpolation::Trilinear ? 1.0 : 0.5;
@@ -307,9 +437,37 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
             impl->upper[k] = std::max(impl->upper[k], hi[k]);
         }
     }
+    if (impl->velocity) { /* what moves within the shutter stays inside */
+        const float grow = std::nextafter((float)impl->motion_reach, INFINITY);
+        for (int k = 0; k < 3; ++k) {
+            impl->lower[k] -= grow;
+            impl->upper[k] += grow;
+            if (!std::isfinite(impl->lower[k]) || !std::isfinite(impl->upper[k]))
+                throw Error(DC_ERROR_INVALID_ARGUMENT,
+                            label + ": velocity_grid " + quoted(settings.velocity_grid) +
+                                " moves the volume out of float range within the shutter (max speed " +
+                                std::to_string(max_speed(*impl->velocity)) + ")");
+        }
+    }
     if (impl->density.grid) {
         impl->max_sigma_t = max_value(*impl->density.grid) * settings.density_scale;
         impl->brick_max = brick_maxima(*impl->density.grid);
+        /* Spans need every grid that makes the closure non-zero in the
+         * density grid's index space, and backgrounds of 0. */
+        const bool aligned = !impl->emission.grid ||
+                             impl->emission.grid->transform() == impl->density.grid->transform();
+        /* A sample reads one voxel past its brick; with velocity blur, as
+         * many more bricks as a lookup point moves. */
+        const double moved = impl->motion_reach * index_stretch(impl->density.to_index) / (1 << BRICK_LOG2);
+        const int radius = moved < 8.0 ? 1 + (int)std::ceil(moved) : 0;
+        if (aligned && radius > 0 && impl->brick_max->background() == 0.0f) {
+            impl->reach = dilated(*impl->brick_max, radius);
+            if (impl->emission.grid) {
+                FloatGrid::Ptr e = brick_maxima(*impl->emission.grid);
+                if (e->background() == 0.0f) impl->emission_reach = dilated(*e, radius);
+                else impl->reach.reset();
+            }
+        }
     }
     if (impl->temperature.grid) vdb_blackbody_table_init(&impl->blackbody);
     return std::unique_ptr<Volume>(new Volume(std::move(impl)));
@@ -341,6 +499,7 @@ uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float
 float Volume::majorant(const float org[3], const float dir[3], float t0, float t1) const
 {
     if (!impl_->density.grid) return 0.0f;
+    if (impl_->velocity) return impl_->max_sigma_t; /* the bricks read move with time */
     const openvdb::math::Transform &xf = impl_->density.grid->transform();
     const Vec3d o(org[0], org[1], org[2]), d(dir[0], dir[1], dir[2]);
     const Vec3d a = xf.worldToIndex(o + d * (double)t0), b = xf.worldToIndex(o + d * (double)t1);
@@ -350,57 +509,167 @@ float Volume::majorant(const float org[3], const float dir[3], float t0, float t
     return std::min(m * impl_->settings.density_scale, impl_->max_sigma_t);
 }
 
-template <class Sampler> void Volume::Impl::eval_with(const dc_eval_args &args) const
+int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc_span *out,
+                  uint32_t capacity) const
 {
-    const uint32_t n = args.count;
+    if (!impl_->reach || capacity < 2) return -1;
+    const openvdb::math::Transform &xf = impl_->density.grid->transform();
+    const Vec3d o(org[0], org[1], org[2]), d(dir[0], dir[1], dir[2]);
+    const Vec3d a = xf.worldToIndex(o + d * (double)t0), b = xf.worldToIndex(o + d * (double)t1);
+    /* The DDA of max_along, over bricks: s in [0, 1] along a -> b. */
+    const double size = double(1 << BRICK_LOG2);
+    const Vec3d u0 = (a + Vec3d(0.5)) / size, u1 = (b + Vec3d(0.5)) / size, du = u1 - u0;
+    int cell[3], last[3], step[3];
+    double s_next[3], s_delta[3];
+    long walk = 1;
+    for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(u0[k]) || !std::isfinite(u1[k]) || std::fabs(u0[k]) > 1e8 || std::fabs(u1[k]) > 1e8)
+            return -1;
+        cell[k] = (int)std::floor(u0[k]);
+        last[k] = (int)std::floor(u1[k]);
+        walk += std::abs(last[k] - cell[k]);
+        step[k] = du[k] > 0 ? 1 : -1;
+        const double boundary = du[k] > 0 ? cell[k] + 1.0 : (double)cell[k];
+        s_delta[k] = du[k] != 0 ? std::fabs(1.0 / du[k]) : INFINITY;
+        s_next[k] = du[k] != 0 ? (boundary - u0[k]) / du[k] : INFINITY;
+    }
+    if (walk > 65536) return -1;
+    auto reach = impl_->reach->getConstUnsafeAccessor();
+    const FloatGrid *em = impl_->emission_reach.get();
+    const double scale = impl_->settings.density_scale, len = (double)t1 - (double)t0;
+    uint32_t n = 0;
+    double s = 0.0;
+    bool open = false;
+    for (long i = 0; i < walk; ++i) {
+        const openvdb::Coord c(cell[0], cell[1], cell[2]);
+        const float m = reach.getValue(c);
+        const bool occupied = m > 0.0f || (em && em->tree().getValue(c) > 0.0f);
+        const int k = s_next[0] < s_next[1] ? (s_next[0] < s_next[2] ? 0 : 2) : (s_next[1] < s_next[2] ? 1 : 2);
+        const bool end = (cell[0] == last[0] && cell[1] == last[1] && cell[2] == last[2]) || i + 1 == walk;
+        const double s_out = end ? 1.0 : std::min(s_next[k], 1.0);
+        if (occupied) {
+            if (!open) { /* a new span, or the last one grown when there is no room */
+                if (n == capacity) {
+                    --n;
+                } else {
+                    out[n].t0 = (float)(t0 + s * len);
+                    out[n].majorant = 0.0f;
+                }
+                open = true;
+            }
+            out[n].t1 = (float)(t0 + s_out * len);
+            out[n].majorant = std::max(out[n].majorant, (float)(m * scale));
+        } else if (open) {
+            ++n;
+            open = false;
+        }
+        if (end) break;
+        s = s_out;
+        cell[k] += step[k];
+        s_next[k] += s_delta[k];
+    }
+    if (open) ++n;
+    for (uint32_t k = 0; k < n; ++k) {
+        if (k == 0) out[k].t0 = std::max(out[k].t0, t0);
+        out[k].t1 = std::min(out[k].t1, t1);
+        out[k].samples = samples(org, dir, out[k].t0, out[k].t1);
+        /* rounding of eval's d * density_scale, never above the global bound */
+        out[k].majorant = std::min(out[k].majorant * (1.0f + 1e-5f), impl_->max_sigma_t);
+    }
+    return (int)n;
+}
+
+/* One grid's reconstruction at a world point: the grid's world-to-index
+ * map as one matrix, and a leaf-caching reader. */
+template <bool Nearest> class GridSampler {
+public:
+    explicit GridSampler(const SampledGrid &g) : reader_(*g.grid), to_index_(g.to_index) {}
+    float operator()(float x, float y, float z)
+    {
+        const Vec3d ijk = to_index_.transform(Vec3d(x, y, z));
+        return Nearest ? reader_.nearest(ijk) : reader_.trilinear(ijk);
+    }
+
+private:
+    StencilReader reader_;
+    const openvdb::math::Mat4d &to_index_;
+};
+
+template <bool Nearest>
+void Volume::Impl::eval_points(const dc_eval_args &args, uint32_t first, uint32_t n, const float *px,
+                               const float *py, const float *pz) const
+{
     const Settings &s = settings;
     if (density.grid) {
-        auto acc = density.grid->getConstUnsafeAccessor(); /* immutable tree: no registry */
-        const openvdb::math::Transform &xf = density.grid->transform();
+        GridSampler<Nearest> sample(density);
         for (uint32_t i = 0; i < n; ++i) {
-            const Vec3d ijk = xf.worldToIndex(Vec3d(args.px[i], args.py[i], args.pz[i]));
-            const float d = Sampler::sample(acc, ijk);
+            const float d = sample(px[i], py[i], pz[i]);
             const float sigma_t = d > 0.0f ? d * s.density_scale : 0.0f; /* NaN reads as 0 */
             for (int c = 0; c < 3; ++c) {
-                args.out.sigma_s[c][i] = s.albedo[c] * sigma_t;
-                args.out.sigma_a[c][i] = (1.0f - s.albedo[c]) * sigma_t;
+                args.out.sigma_s[c][first + i] = s.albedo[c] * sigma_t;
+                args.out.sigma_a[c][first + i] = (1.0f - s.albedo[c]) * sigma_t;
             }
         }
     }
-    for (uint32_t i = 0; i < n; ++i) args.out.g[i] = s.g;
+    for (uint32_t i = 0; i < n; ++i) args.out.g[first + i] = s.g;
     if (!emission.grid) return;
 
-    auto eacc = emission.grid->getConstUnsafeAccessor();
-    const openvdb::math::Transform &exf = emission.grid->transform();
+    GridSampler<Nearest> sample_emission(emission);
     for (uint32_t i = 0; i < n; ++i) {
-        const Vec3d p(args.px[i], args.py[i], args.pz[i]);
-        const float e = Sampler::sample(eacc, exf.worldToIndex(p));
+        const float e = sample_emission(px[i], py[i], pz[i]);
         const float le = e > 0.0f ? e * s.emission_scale : 0.0f;
-        for (int c = 0; c < 3; ++c) args.out.emission[c][i] = le * s.emission_color[c];
+        for (int c = 0; c < 3; ++c) args.out.emission[c][first + i] = le * s.emission_color[c];
     }
     if (!temperature.grid) return;
 
-    auto tacc = temperature.grid->getConstUnsafeAccessor();
-    const openvdb::math::Transform &txf = temperature.grid->transform();
+    GridSampler<Nearest> sample_temperature(temperature);
     for (uint32_t i = 0; i < n; ++i) {
-        if (args.out.emission[0][i] == 0.0f && args.out.emission[1][i] == 0.0f &&
-            args.out.emission[2][i] == 0.0f)
-            continue;
-        const Vec3d p(args.px[i], args.py[i], args.pz[i]);
-        const float kelvin =
-            s.temperature_offset + s.temperature_scale * Sampler::sample(tacc, txf.worldToIndex(p));
+        float *rgb_out[3] = {&args.out.emission[0][first + i], &args.out.emission[1][first + i],
+                             &args.out.emission[2][first + i]};
+        if (*rgb_out[0] == 0.0f && *rgb_out[1] == 0.0f && *rgb_out[2] == 0.0f) continue;
+        const float kelvin = s.temperature_offset + s.temperature_scale * sample_temperature(px[i], py[i], pz[i]);
         float rgb[3];
         vdb_blackbody_table_rgb(&blackbody, kelvin, rgb);
-        for (int c = 0; c < 3; ++c) args.out.emission[c][i] *= rgb[c];
+        for (int c = 0; c < 3; ++c) *rgb_out[c] *= rgb[c];
+    }
+}
+
+template <bool Nearest> void Volume::Impl::eval_with(const dc_eval_args &args) const
+{
+    if (!velocity) {
+        eval_points<Nearest>(args, 0, args.count, args.px, args.py, args.pz);
+        return;
+    }
+    /* Velocity blur: every grid is read at the point moved back along the
+     * velocity there, p - scale * (t - t_ref) * v(p), in chunks on the stack. */
+    float t = args.time;
+    if (!(t >= settings.shutter_open)) t = settings.shutter_open; /* also NaN */
+    if (t > settings.shutter_close) t = settings.shutter_close;
+    const double back = (double)settings.velocity_scale * ((double)t - settings.velocity_time);
+    auto vacc = velocity->getConstUnsafeAccessor();
+    const uint32_t CHUNK = 64;
+    float x[CHUNK], y[CHUNK], z[CHUNK];
+    for (uint32_t first = 0; first < args.count; first += CHUNK) {
+        const uint32_t n = std::min(CHUNK, args.count - first);
+        for (uint32_t i = 0; i < n; ++i) {
+            const Vec3d p(args.px[first + i], args.py[first + i], args.pz[first + i]);
+            const Vec3d ijk = velocity_to_index.transform(p);
+            const openvdb::Vec3s v = Nearest ? openvdb::tools::PointSampler::sample(vacc, ijk)
+                                             : openvdb::tools::BoxSampler::sample(vacc, ijk);
+            x[i] = (float)(p[0] - back * v[0]);
+            y[i] = (float)(p[1] - back * v[1]);
+            z[i] = (float)(p[2] - back * v[2]);
+        }
+        eval_points<Nearest>(args, first, n, x, y, z);
     }
 }
 
 void Volume::eval(const dc_eval_args &args) const
 {
     if (impl_->settings.interpolation == Interpolation::Trilinear)
-        impl_->eval_with<openvdb::tools::BoxSampler>(args);
+        impl_->eval_with<false>(args);
     else
-        impl_->eval_with<openvdb::tools::PointSampler>(args);
+        impl_->eval_with<true>(args);
 }
 
 } // namespace dcvdb

@@ -4,7 +4,7 @@
 DCBAKE      := $(BUILD)/bin/dcbake
 DCBAKE_OBJ  := $(BUILD)/obj/tools/dcbake
 DCBAKE_OBJS := $(DCBAKE_OBJ)/dcbake.o $(DCBAKE_OBJ)/bake_params.o $(DCBAKE_OBJ)/bake_sample.o \
-               $(DCBAKE_OBJ)/vdb_write.o
+               $(DCBAKE_OBJ)/bake_velocity.o $(DCBAKE_OBJ)/vdb_write.o
 
 TOOLS         += $(DCBAKE)
 DEPS_PACKAGES += libopenvdb-dev libtbb-dev libimath-dev
@@ -19,5 +19,5 @@ $(DCBAKE_OBJ)/%.o: tools/dcbake/%.cpp | $(VDB_DEPS_OK)
 
 $(DCBAKE): $(DCBAKE_OBJS) $(LIB_A)
 	@mkdir -p $(dir $@)
-	$(CXX) -o $@ $(DCBAKE_OBJS) $(LIB_A) $(LIB_LIBS) -lopenvdb \
+	$(CXX) $(USER_LDFLAGS) -o $@ $(DCBAKE_OBJS) $(LIB_A) $(LIB_LIBS) -lopenvdb \
 	    $(shell pkg-config --libs Imath tbb 2>/dev/null) -lpthread

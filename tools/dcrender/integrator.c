@@ -70,6 +70,7 @@ static int volume_light(void *user, const float P[3], const float u[3], dc_light
     const float choice = weight[chosen] / total;
     v3_store(lr->dir, out->dir);
     out->distance = lr->distance;
+    out->group = (uint32_t)sc->lights[chosen].group;
     if (lr->pdf > 0.0f) { /* a sphere light: its radiance, the direction's density */
         v3_store(v3_scale(lr->radiance, lr->pdf), out->radiance);
         out->pdf = choice * lr->pdf;
@@ -106,6 +107,7 @@ static int volume_light_pdf(void *user, const float P[3], const float dir[3], dc
     out->distance = nearest;
     v3_store(sc->lights[hit].value, out->radiance);
     out->pdf = weight[hit] / total * hit_pdf;
+    out->group = (uint32_t)sc->lights[hit].group;
     return 1;
 }
 
@@ -143,11 +145,17 @@ int tracer_init(tracer *tr, const scene *sc, char *err, size_t err_size)
     tr->camera.light_pdf = in->light_mis && has_area_light(sc) ? volume_light_pdf : NULL;
     tr->camera.light_user = (void *)sc;
     tr->camera.distance_sampling = in->distance_sampling;
+    if (in->sampler == SAMPLER_SOBOL) { /* camera rays only: indirect ones keep the library's */
+        tr->camera.sampler = pixel_sampler_uniform;
+        tr->camera.sampler_user = &tr->pixel;
+    }
 
     tr->indirect = tr->camera;
     march_options(&tr->indirect.march, in->indirect_step_rate, in->jitter);
     march_options(&tr->indirect.shadow, in->indirect_step_rate, in->jitter);
     tr->indirect.light_samples = 1;
+    tr->indirect.sampler = NULL;
+    tr->indirect.sampler_user = NULL;
     tr->indirect.ray_type = DC_RAY_INDIRECT;
 
     march_options(&tr->shadow, in->shadow_step_rate, in->jitter);
@@ -163,7 +171,7 @@ void tracer_destroy(tracer *tr)
 void tracer_stats(const tracer *tr, dc_stats *out) { dc_segments_stats(tr->seg, out); }
 
 static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t seed, int bounce,
-                          int mirror_depth, camera_sample *out);
+                          int mirror_depth, vec3 throughput, camera_sample *out);
 
 /* Transmittance of the volumes from p along dir over [tmin, distance]. */
 static dc_status shadow_transmittance(tracer *tr, vec3 p, vec3 dir, float tmin, float distance,
@@ -176,7 +184,7 @@ static dc_status shadow_transmittance(tracer *tr, vec3 p, vec3 dir, float tmin, 
     v3_store(dir, ray.dir);
     ray.tmin = tmin;
     ray.tmax = distance;
-    ray.time = 0.0f;
+    ray.time = tr->time;
     ray.seed = seed;
     float t[3];
     dc_status st = dc_transmittance(tr->sc->ctx, &ray, &tr->shadow, tr->seg, t);
@@ -218,7 +226,7 @@ static dc_status shade_surface(tracer *tr, const surface_hit *h, vec3 dir, uint6
         vec3 r = v3_madd(dir, h->normal, -2.0f * v3_dot(dir, h->normal));
         camera_sample reflected;
         dc_status st = radiance(tr, p, r, eps, rng_child_seed(seed, RNG_CHILD_MIRROR, 0), bounce,
-                                mirror_depth + 1, &reflected);
+                                mirror_depth + 1, v3(1, 1, 1), &reflected);
         if (st != DC_OK) return st;
         L = v3_add(L, v3_mul(s->mirror, reflected.radiance));
     }
@@ -233,47 +241,155 @@ typedef struct continuation {
     vec3 weight;
 } continuation;
 
-/* Draw the scatter that continues the path from the record of `ray`. */
-static dc_status continue_path(tracer *tr, const dc_ray *ray, const dc_estimate_options *opt,
-                               uint64_t seed, continuation *c)
+/* Russian roulette on the path's throughput once it has bounced
+ * roulette_depth times: survive with q = min(1, max channel), weight 1/q.
+ * 0 when the path ends here. index tells apart the paths leaving one ray. */
+static int roulette(const scene *sc, int bounce, uint64_t seed, uint32_t index, vec3 *throughput, vec3 *weight)
+{
+    if (bounce + 1 < sc->integrator.roulette_depth) return 1;
+    const vec3 next = v3_mul(*throughput, *weight);
+    float q = v3_max(next);
+    if (!(q < 1.0f)) return 1;
+    if (!(q > 0.0f) || dc_random_uniform(seed, RNG_STREAM_ROULETTE, index) >= q) return 0;
+    *weight = v3_scale(*weight, 1.0f / q);
+    return 1;
+}
+
+/* Draw continuation `index` of `count` of `ray` (dc_bounce_sample): from
+ * its record in tr->seg (a distance from sigma_s T, stratified among the
+ * count), or, for the reference estimator, by free flight (unbiased: the
+ * first real collision by tracking, each continuation with a seed of its
+ * own); then a direction from the phase function there. The weight is that
+ * of one path; the count of them average (so roulette and the throughput
+ * further down see what one path would). */
+static dc_status continue_path(tracer *tr, const dc_ray *ray, const dc_estimate_options *opt, uint64_t seed,
+                               uint32_t index, uint32_t count, vec3 throughput, continuation *c)
 {
     c->valid = 0;
-    if (opt->estimator != DC_ESTIMATOR_DECOUPLED) {
-        /* Only the decoupled estimator leaves the ray's record behind. */
-        dc_status st = dc_march_as(tr->sc->ctx, ray, opt->ray_type, &opt->march, tr->seg);
-        if (st != DC_OK) return st;
-    }
-    if (!(dc_segments_scatter_probability(tr->seg) > 0.0f)) return DC_OK;
-    dc_distance_sample ds;
-    float u = dc_random_uniform(seed, RNG_STREAM_CONTINUE, 0);
-    if (dc_segments_sample_distance(tr->seg, u, &ds) != DC_OK) return DC_OK; /* nothing scatters */
-    vec3 d = v3_load(ray->dir); /* unit: dcrender's rays are normalised */
-    float dir_in[3], dir_out[3], f[3];
-    v3_store(d, dir_in);
-    dc_phase phase;
-    if (dc_segments_phase(tr->seg, ds.segment, &phase) != DC_OK) return DC_OK;
     /* The lobe choice has a stream index of its own; cos and azimuth keep
      * the ones single-lobe HG sampling always used. */
-    const float up[3] = {dc_random_uniform(seed, RNG_STREAM_PHASE, 2), dc_random_uniform(seed, RNG_STREAM_PHASE, 0),
-                        dc_random_uniform(seed, RNG_STREAM_PHASE, 1)};
-    const float pdf = dc_phase_sample(&phase, dir_in, up, dir_out, f);
-    if (!(pdf > 0.0f)) return DC_OK;
-    c->org = v3_madd(v3_load(ray->org), d, ds.t);
-    c->dir = v3_load(dir_out);
-    /* sigma_s T / p(t), times f_c / pdf (1 for a grey phase function). */
-    c->weight = v3_mul(v3_load(ds.weight), v3(f[0] / pdf, f[1] / pdf, f[2] / pdf));
+    const float u_distance = ((float)index + dc_random_uniform(seed, RNG_STREAM_CONTINUE, index)) / (float)count;
+    const float u[4] = {u_distance < 1.0f ? u_distance : 0x1.fffffep-1f,
+                        dc_random_uniform(seed, RNG_STREAM_PHASE, 3u * index + 2u),
+                        dc_random_uniform(seed, RNG_STREAM_PHASE, 3u * index),
+                        dc_random_uniform(seed, RNG_STREAM_PHASE, 3u * index + 1u)};
+    dc_bounce b;
+    b.struct_size = (uint32_t)sizeof b;
+    dc_status st;
+    if (opt->estimator == DC_ESTIMATOR_REFERENCE) {
+        dc_ray flight = *ray;
+        flight.seed = rng_child_seed(seed, RNG_CHILD_FLIGHT, index);
+        float history[3];
+        v3_store(throughput, history);
+        st = dc_bounce_sample(tr->sc->ctx, &flight, opt->ray_type, DC_CONTINUE_FREE_FLIGHT, &opt->march, history,
+                              tr->seg, u, &b);
+    } else {
+        st = dc_bounce_sample(tr->sc->ctx, ray, opt->ray_type, DC_CONTINUE_FROM_RECORD, NULL, NULL, tr->seg, u, &b);
+    }
+    if (st != DC_OK || !b.scattered) return st;
+    c->org = v3_load(b.org);
+    c->dir = v3_load(b.dir);
+    c->weight = v3_load(b.weight); /* of one path: the caller averages the count */
     c->valid = 1;
     return DC_OK;
 }
 
 static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t seed, int bounce,
-                          int mirror_depth, camera_sample *out)
+                          int mirror_depth, vec3 throughput, camera_sample *out);
+
+/* An indirect ray past free_flight_depth: the first real collision by
+ * delta tracking (unbiased, no record); at a scattering one, the direct
+ * light of one light sample and the path's next direction; every real
+ * collision adds its emission by the collision estimator (weight Le /
+ * sigma_t); an escape sees what lies behind. */
+static dc_status radiance_free_flight(tracer *tr, vec3 org, vec3 dir, uint64_t seed, int bounce, int mirror_depth,
+                                      vec3 throughput, camera_sample *out)
 {
     const scene *sc = tr->sc;
     surface_hit hit;
+    const int has_hit = geometry_intersect(sc, org, dir, 0.0f, INFINITY, &hit);
+    dc_ray ray;
+    v3_store(org, ray.org);
+    v3_store(dir, ray.dir);
+    ray.tmin = 0.0f;
+    ray.tmax = has_hit ? hit.t : INFINITY;
+    ray.time = tr->time;
+    ray.seed = seed;
+    dc_collision col;
+    col.struct_size = (uint32_t)sizeof col;
+    float history[3];
+    v3_store(throughput, history);
+    dc_status st = dc_free_flight(sc->ctx, &ray, DC_RAY_INDIRECT, &tr->indirect.march, history, tr->seg, &col);
+    if (st != DC_OK) return st;
+    const vec3 w = v3_load(col.weight);
+    out->transmittance = v3(1, 1, 1);
+    if (col.event == DC_EVENT_ESCAPED) {
+        vec3 behind = sc->background;
+        if (has_hit && (st = shade_surface(tr, &hit, dir, seed, bounce, mirror_depth, &behind)) != DC_OK) return st;
+        out->radiance = v3_mul(w, behind);
+        return DC_OK;
+    }
+    float le[3] = {0.0f, 0.0f, 0.0f};
+    for (int c = 0; c < 3; ++c) {
+        const float st_c = col.sigma_s[c] + col.sigma_a[c];
+        if (col.emission[c] > 0.0f && st_c > 0.0f) le[c] = col.weight[c] * col.emission[c] / st_c;
+    }
+    vec3 L = v3_load(le);
+    if (col.event == DC_EVENT_SCATTERED) {
+        const vec3 p = v3_madd(org, dir, col.t);
+        float P[3], D[3], Ld[3];
+        v3_store(p, P);
+        v3_store(dir, D);
+        const float ul[3] = {dc_random_uniform(seed, RNG_STREAM_FLIGHT_LIGHT, 0),
+                             dc_random_uniform(seed, RNG_STREAM_FLIGHT_LIGHT, 1),
+                             dc_random_uniform(seed, RNG_STREAM_FLIGHT_LIGHT, 2)};
+        st = dc_direct_light(sc->ctx, P, D, tr->time, &col.phase, &tr->indirect, tr->seg, ul,
+                             rng_child_seed(seed, RNG_CHILD_SHADOW, 0), Ld);
+        if (st != DC_OK) return st;
+        L = v3_add(L, v3_mul(w, v3_load(Ld)));
+        if (bounce < sc->integrator.max_bounces) {
+            const float up[3] = {dc_random_uniform(seed, RNG_STREAM_PHASE, 2), dc_random_uniform(seed, RNG_STREAM_PHASE, 0),
+                                 dc_random_uniform(seed, RNG_STREAM_PHASE, 1)};
+            float next[3], f[3];
+            const float pdf = dc_phase_sample(&col.phase, D, up, next, f);
+            vec3 weight = v3_mul(w, v3(f[0] / pdf, f[1] / pdf, f[2] / pdf));
+            if (pdf > 0.0f && roulette(sc, bounce, seed, 0, &throughput, &weight)) {
+                camera_sample in;
+                st = radiance(tr, p, v3_load(next), 0.0f, rng_child_seed(seed, RNG_CHILD_BOUNCE, 0), bounce + 1,
+                              mirror_depth, v3_mul(throughput, weight), &in);
+                if (st != DC_OK) return st;
+                L = v3_add(L, v3_mul(weight, in.radiance));
+            }
+        }
+    }
+    out->radiance = L;
+    return DC_OK;
+}
+
+static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t seed, int bounce,
+                          int mirror_depth, vec3 throughput, camera_sample *out)
+{
+    const scene *sc = tr->sc;
+    /* The reference estimator's paths are unbiased throughout: every
+     * indirect ray by free flight. */
+    const int free_flight_depth =
+        sc->integrator.estimator == DC_ESTIMATOR_REFERENCE ? 1 : sc->integrator.free_flight_depth;
+    if (bounce > 0 && sc->volume_count > 0 && free_flight_depth > 0 && bounce >= free_flight_depth)
+        return radiance_free_flight(tr, org, dir, seed, bounce, mirror_depth, throughput, out);
+    /* The camera ray's own terms, when the scene asks for them (mirror
+     * reflections are part of what lies behind). */
+    camera_aovs *aov = sc->film.aovs && bounce == 0 && mirror_depth == 0 ? &out->aov : NULL;
+    if (aov) {
+        memset(aov, 0, sizeof *aov);
+        aov->depth_first = aov->depth_mean = INFINITY;
+    }
+    surface_hit hit;
     int has_hit = geometry_intersect(sc, org, dir, tmin, INFINITY, &hit);
     vec3 L = v3(0, 0, 0), T = v3(1, 1, 1);
-    continuation next = {0, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    /* Camera rays may continue several paths from their record (splitting:
+     * the record and its direct light are paid once). */
+    continuation next[INDIRECT_SAMPLES_MAX];
+    uint32_t next_count = 0;
     if (sc->volume_count > 0) {
         const dc_estimate_options *opt = bounce == 0 ? &tr->camera : &tr->indirect;
         dc_ray ray;
@@ -281,17 +397,42 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t s
         v3_store(dir, ray.dir);
         ray.tmin = tmin;
         ray.tmax = has_hit ? hit.t : INFINITY;
-        ray.time = 0.0f;
+        ray.time = tr->time;
         ray.seed = seed;
         dc_estimate_result er;
-        dc_status st = dc_estimate(sc->ctx, &ray, opt, tr->seg, &er);
-        if (st != DC_OK) return st;
+        dc_status st;
+        if (aov) {
+            dc_aovs a;
+            a.struct_size = (uint32_t)sizeof a;
+            st = dc_estimate_aovs(sc->ctx, &ray, opt, tr->seg, &er, &a);
+            if (st != DC_OK) return st;
+            aov->emission = v3_load(a.emission);
+            aov->direct = v3_load(a.direct);
+            for (uint32_t g = 0; g < DC_MAX_LIGHT_GROUPS; ++g)
+                aov->group[g] = g < a.light_groups ? v3_load(a.group[g]) : v3(0, 0, 0);
+            aov->depth_first = a.depth_first;
+            aov->depth_mean = a.depth_mean;
+        } else {
+            st = dc_estimate(sc->ctx, &ray, opt, tr->seg, &er);
+            if (st != DC_OK) return st;
+        }
         L = v3_load(er.radiance);
         T = v3_load(er.transmittance);
         /* Use the record now: shading below may march other rays into it. */
         if (bounce < sc->integrator.max_bounces) {
-            st = continue_path(tr, &ray, opt, seed, &next);
-            if (st != DC_OK) return st;
+            if (opt->estimator == DC_ESTIMATOR_BRUTE_FORCE) {
+                /* The decoupled estimator leaves the ray's record behind;
+                 * the reference one continues by free flight. */
+                st = dc_march_as(sc->ctx, &ray, opt->ray_type, &opt->march, tr->seg);
+                if (st != DC_OK) return st;
+            }
+            const uint32_t count = bounce == 0 ? (uint32_t)sc->integrator.indirect_samples : 1u;
+            for (uint32_t i = 0; i < count; ++i) {
+                continuation *c = &next[next_count];
+                st = continue_path(tr, &ray, opt, seed, i, count, throughput, c);
+                if (st != DC_OK) return st;
+                if (c->valid && roulette(sc, bounce, seed, i, &throughput, &c->weight)) ++next_count;
+            }
         }
     }
     vec3 behind = sc->background;
@@ -300,20 +441,32 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t s
         if (st != DC_OK) return st;
     }
     L = v3_add(L, v3_mul(T, behind));
-    if (next.valid) {
+    const float share = bounce == 0 ? 1.0f / (float)sc->integrator.indirect_samples : 1.0f;
+    vec3 indirect = v3(0, 0, 0);
+    for (uint32_t i = 0; i < next_count; ++i) {
         camera_sample in;
-        dc_status st = radiance(tr, next.org, next.dir, 0.0f,
-                                rng_child_seed(seed, RNG_CHILD_BOUNCE, 0), bounce + 1,
-                                mirror_depth, &in);
+        dc_status st = radiance(tr, next[i].org, next[i].dir, 0.0f, rng_child_seed(seed, RNG_CHILD_BOUNCE, i),
+                                bounce + 1, mirror_depth, v3_mul(throughput, next[i].weight), &in);
         if (st != DC_OK) return st;
-        L = v3_add(L, v3_mul(next.weight, in.radiance));
+        indirect = v3_add(indirect, v3_scale(v3_mul(next[i].weight, in.radiance), share));
+    }
+    L = v3_add(L, indirect);
+    if (aov) {
+        aov->indirect = indirect;
+        aov->behind = v3_mul(T, behind);
     }
     out->radiance = L;
     out->transmittance = T;
     return DC_OK;
 }
 
-dc_status trace_camera_ray(tracer *tr, vec3 org, vec3 dir, uint64_t seed, camera_sample *out)
+void tracer_begin_sample(tracer *tr, uint32_t x, uint32_t y, uint32_t sample)
 {
-    return radiance(tr, org, dir, 0.0f, seed, 0, 0, out);
+    pixel_sampler_begin(&tr->pixel, tr->sc->film.seed, x, y, sample, tr->camera.light_samples);
+}
+
+dc_status trace_camera_ray(tracer *tr, vec3 org, vec3 dir, uint64_t seed, float time, camera_sample *out)
+{
+    tr->time = time;
+    return radiance(tr, org, dir, 0.0f, seed, 0, 0, v3(1, 1, 1), out);
 }

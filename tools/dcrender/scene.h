@@ -22,6 +22,7 @@ typedef struct camera {
     int left_handed;          /* image right = up x forward (POV-Ray) instead of forward x up */
     float fov_degrees;        /* perspective: full vertical field of view */
     float view_width, view_height; /* orthographic: size of the view in world units */
+    float shutter[2];         /* open, close: each camera sample takes one time in it (dc_ray.time) */
     /* Derived by scene_load(): an orthonormal frame. */
     vec3 forward, right, true_up;
 } camera;
@@ -32,6 +33,7 @@ typedef struct film {
     int pixel_center;    /* 1: every sample goes through the pixel centre */
     uint64_t seed;
     int crop[4];         /* x0, y0, x1, y1: pixels [x0, x1) x [y0, y1) are rendered */
+    int aovs;            /* 1: also write the separable terms as layers of the EXR */
 } film;
 
 /*==== Lights ==============================================================*/
@@ -50,6 +52,7 @@ typedef struct light {
     vec3 direction;           /* distant, spot: unit direction the light travels */
     float cos_inner, cos_outer; /* spot: full intensity inside, none outside */
     float radius;             /* sphere */
+    int group;                /* light group of the AOVs, [0, DC_MAX_LIGHT_GROUPS) */
 } light;
 
 /*==== Surfaces ============================================================*/
@@ -69,6 +72,8 @@ typedef struct surface {
 
 /*==== Integrator ==========================================================*/
 
+#define INDIRECT_SAMPLES_MAX 16 /* integrator.indirect_samples (a stack array per bounce) */
+
 typedef struct integrator {
     dc_estimator estimator;
     float step_rate;          /* camera rays */
@@ -77,6 +82,10 @@ typedef struct integrator {
     uint32_t light_samples;   /* L: distance samples per camera ray (decoupled) */
     dc_jitter jitter;
     int max_bounces;          /* volume scattering events after the first; 0 = single scattering */
+    int roulette_depth;       /* from this many bounces on, paths end by Russian roulette */
+    int free_flight_depth;    /* from this bounce on, indirect rays use free flight (0: never) */
+    int indirect_samples;     /* paths continued from each camera ray's record (splitting) */
+    enum { SAMPLER_LIBRARY = 0, SAMPLER_SOBOL = 1 } sampler; /* of the camera rays' decisions */
     int max_mirror_depth;     /* mirror reflections followed per path */
     dc_distance_sampling distance_sampling; /* decoupled: sigma_s T, or with equiangular MIS */
     int light_mis;            /* light and phase sampling combined by MIS (sphere lights) */
@@ -95,11 +104,21 @@ typedef struct scene {
     integrator integrator;
     dc_context *ctx;          /* the volumes; committed */
     int volume_count;
+    int light_groups;         /* 1 + the highest light group */
 } scene;
 
 /* Options of scene_load() that do not come from the file. */
 typedef struct scene_load_options {
     const char *plugin_path; /* colon-separated plugin folders, or NULL */
+    /* 1: a volume's 'plugin' (or 'shader') may not name a file: shaders
+     * come only from the built-ins and from plugins found by name on the
+     * plugin path (then $DC_PLUGIN_PATH). A scene from an untrusted source
+     * cannot make the renderer dlopen() a file of its choosing. */
+    int no_scene_plugins;
+    /* The render's cancel flag, handed to the library
+     * (dc_context_desc.cancel) so that walks inside one ray stop too: calls
+     * then return DC_ERROR_CANCELLED. NULL: none. */
+    const volatile int32_t *cancel;
 } scene_load_options;
 
 /*! scene_load() : parse the JSON scene file at path, build and commit its
@@ -110,6 +129,12 @@ typedef struct scene_load_options {
  *  *out is left empty and needs no scene_free(). */
 int scene_load(const char *path, const scene_load_options *opt, scene *out, char *err,
                size_t err_size);
+
+/*! scene_load_text() : scene_load() of the len bytes at text, as if read
+ *  from a file at path (which names it in messages and is the folder
+ *  relative paths start from). The text need not be NUL-terminated. */
+int scene_load_text(const char *path, const char *text, size_t len,
+                    const scene_load_options *opt, scene *out, char *err, size_t err_size);
 
 /*! scene_set_crop() : restrict rendering to pixels [x0, x1) x [y0, y1).
  *  @return 0, or -1 with a message if the window is empty or leaves the film. */

@@ -2,15 +2,20 @@
  * scene_load.c - JSON scene file -> scene (see docs/SCENE.md for the format).
  *
  * Parsing is strict: syntax errors carry line and column, unknown keys and
- * wrong types are errors, numbers must be finite and in range. Volumes are
- * created in a dc_context with the parameter values converted to the types
- * the shader declares, and the context is committed before returning.
+ * wrong types are errors, numbers must be finite, in range and neither
+ * overflow nor underflow, and so must what is derived from them at load
+ * (light radiance, a sphere light's R^2 and area, the camera's frame).
+ * Volumes are created in a dc_context with the parameter values converted
+ * to the types the shader declares, and the context is committed before
+ * returning.
  */
 #include <errno.h>  /* errno */
-#include <math.h>   /* cosf */
+#include <float.h>  /* FLT_MIN */
+#include <math.h>   /* cosf, isfinite, fabsf */
 #include <stdio.h>  /* fopen, snprintf */
 #include <stdlib.h> /* calloc, free */
 #include <string.h> /* strcmp, strrchr, strerror */
+#include <sys/stat.h> /* stat */
 
 #include <jansson.h>
 
@@ -26,7 +31,22 @@ typedef struct loader {
     json_reader r;
     char dir[1024]; /* folder of the scene file, "" for the current one */
     scene *sc;
+    const scene_load_options *opt; /* may be NULL */
 } loader;
+
+static int v3_finite(vec3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
+
+/* Unit vector along a finite v, without overflow or underflow on the way
+ * (scaled by its largest component first). @return 0 when v is zero. */
+static int unit_vector(vec3 v, vec3 *out)
+{
+    float m = fmaxf(fabsf(v.x), fmaxf(fabsf(v.y), fabsf(v.z)));
+    if (!(m > 0.0f) || !isfinite(m)) return 0;
+    vec3 w = v3_scale(v, 1.0f / m);
+    if (!v3_finite(w)) return 0; /* 1/m overflowed: m is subnormal */
+    *out = v3_normalize(w);
+    return 1;
+}
 
 /* dir/path unless path is absolute or dir is empty. */
 static int join_path(const loader *ld, const char *path, char *out, size_t size)
@@ -42,7 +62,7 @@ static int join_path(const loader *ld, const char *path, char *out, size_t size)
 static int load_camera(loader *ld, const json_t *j)
 {
     static const char *const keys[] = {"type", "position", "look_at", "up", "fov", "width",
-                                       "height", "handedness", NULL};
+                                       "height", "handedness", "shutter", NULL};
     static const char *const types[] = {"perspective", "orthographic", NULL};
     static const char *const hands[] = {"right", "left", NULL};
     const json_reader *r = &ld->r;
@@ -58,6 +78,19 @@ static int load_camera(loader *ld, const json_t *j)
         return -1;
     c->kind = (camera_kind)kind;
     c->left_handed = hand == 1;
+    c->shutter[0] = c->shutter[1] = 0.0f;
+    const json_t *shutter = json_object_get(j, "shutter");
+    if (shutter) {
+        if (!json_is_array(shutter) || json_array_size(shutter) != 2)
+            return jr_fail(r, "camera.shutter", "expected an array of 2 numbers [open, close], got %s",
+                           jr_type_name(shutter));
+        for (size_t i = 0; i < 2; ++i)
+            if (jr_number_value(r, json_array_get(shutter, i), "camera.shutter", JR_ANY, &c->shutter[i]))
+                return -1;
+        if (!(c->shutter[0] <= c->shutter[1]))
+            return jr_fail(r, "camera.shutter", "opens at %g, after it closes at %g", (double)c->shutter[0],
+                           (double)c->shutter[1]);
+    }
     if (c->kind == CAMERA_PERSPECTIVE) {
         if (json_object_get(j, "width") || json_object_get(j, "height"))
             return jr_fail(r, "camera", "'width' and 'height' belong to an orthographic camera "
@@ -73,11 +106,17 @@ static int load_camera(loader *ld, const json_t *j)
             return -1;
     }
     vec3 f = v3_sub(c->look_at, c->position);
-    if (!(v3_length(f) > 0.0f))
+    if (!v3_finite(f))
+        return jr_fail(r, "camera",
+                       "'look_at' - 'position' = [%g, %g, %g] overflows single precision: the "
+                       "camera's coordinates are too large",
+                       (double)f.x, (double)f.y, (double)f.z);
+    if (!unit_vector(f, &c->forward))
         return jr_fail(r, "camera", "'look_at' must differ from 'position'");
-    c->forward = v3_normalize(f);
-    vec3 side = c->left_handed ? v3_cross(c->up, c->forward) : v3_cross(c->forward, c->up);
-    if (!(v3_length(side) > 1e-6f * v3_length(c->up)))
+    vec3 up;
+    if (!unit_vector(c->up, &up)) return jr_fail(r, "camera", "'up' has zero length");
+    vec3 side = c->left_handed ? v3_cross(up, c->forward) : v3_cross(c->forward, up);
+    if (!(v3_length(side) > 1e-6f))
         return jr_fail(r, "camera", "'up' must not be parallel to the viewing direction");
     c->right = v3_normalize(side);
     c->true_up = c->left_handed ? v3_cross(c->forward, c->right) : v3_cross(c->right, c->forward);
@@ -89,17 +128,19 @@ static int load_camera(loader *ld, const json_t *j)
 static int load_film(loader *ld, const json_t *j)
 {
     static const char *const keys[] = {"width", "height", "samples", "pixel_center", "seed",
-                                       "crop", NULL};
+                                       "crop", "aovs", NULL};
     const json_reader *r = &ld->r;
     film *f = &ld->sc->film;
     if (jr_object(r, j, "film", keys)) return -1;
     f->samples = 1;
     f->seed = 0;
     f->pixel_center = 0;
+    f->aovs = 0;
     if (jr_int(r, j, "width", "film", JR_REQUIRED, 1, 1 << 16, &f->width) ||
         jr_int(r, j, "height", "film", JR_REQUIRED, 1, 1 << 16, &f->height) ||
         jr_int(r, j, "samples", "film", JR_OPTIONAL, 1, 1 << 20, &f->samples) ||
         jr_bool(r, j, "pixel_center", "film", JR_OPTIONAL, &f->pixel_center) ||
+        jr_bool(r, j, "aovs", "film", JR_OPTIONAL, &f->aovs) ||
         jr_uint64(r, j, "seed", "film", JR_OPTIONAL, &f->seed))
         return -1;
     f->crop[0] = 0;
@@ -151,18 +192,23 @@ static int load_integrator(loader *ld, const json_t *j)
     static const char *const keys[] = {"estimator", "step_rate", "shadow_step_rate",
                                        "indirect_step_rate", "light_samples", "jitter",
                                        "max_bounces", "max_mirror_depth", "distance_sampling",
-                                       "light_mis", NULL};
+                                       "light_mis", "roulette_depth", "free_flight_depth", "indirect_samples",
+                                       "sampler", NULL};
     /* Index = dc_estimator / dc_jitter value. */
     static const char *const estimators[] = {"decoupled", "brute_force", "reference", NULL};
     static const char *const jitters[] = {"per_step", "per_ray", "midpoint", NULL};
     static const char *const distances[] = {"scatter", "equiangular", NULL}; /* dc_distance_sampling */
+    static const char *const samplers[] = {"library", "sobol", NULL};
     const json_reader *r = &ld->r;
     integrator *in = &ld->sc->integrator;
     int estimator = DC_ESTIMATOR_DECOUPLED, jitter = DC_JITTER_PER_STEP;
-    int light_samples = 1, distance = DC_DISTANCE_SCATTER;
+    int light_samples = 1, distance = DC_DISTANCE_SCATTER, sampler = SAMPLER_LIBRARY;
     in->light_mis = 1;
     in->step_rate = 1.0f;
     in->max_bounces = 0;
+    in->roulette_depth = 8;
+    in->free_flight_depth = 0;
+    in->indirect_samples = 1;
     in->max_mirror_depth = 4;
     if (j) {
         jr_range rate = {0.0, 1e4, 1};
@@ -178,11 +224,16 @@ static int load_integrator(loader *ld, const json_t *j)
                      &in->indirect_step_rate) ||
             jr_int(r, j, "light_samples", "integrator", JR_OPTIONAL, 1, 4096, &light_samples) ||
             jr_enum(r, j, "jitter", "integrator", JR_OPTIONAL, jitters, &jitter) ||
-            jr_int(r, j, "max_bounces", "integrator", JR_OPTIONAL, 0, 64, &in->max_bounces) ||
+            jr_int(r, j, "max_bounces", "integrator", JR_OPTIONAL, 0, 1024, &in->max_bounces) ||
+            jr_int(r, j, "roulette_depth", "integrator", JR_OPTIONAL, 1, 1024, &in->roulette_depth) ||
+            jr_int(r, j, "free_flight_depth", "integrator", JR_OPTIONAL, 0, 1024, &in->free_flight_depth) ||
+            jr_int(r, j, "indirect_samples", "integrator", JR_OPTIONAL, 1, INDIRECT_SAMPLES_MAX,
+                   &in->indirect_samples) ||
             jr_int(r, j, "max_mirror_depth", "integrator", JR_OPTIONAL, 0, 64,
                    &in->max_mirror_depth) ||
             jr_enum(r, j, "distance_sampling", "integrator", JR_OPTIONAL, distances, &distance) ||
-            jr_bool(r, j, "light_mis", "integrator", JR_OPTIONAL, &in->light_mis))
+            jr_bool(r, j, "light_mis", "integrator", JR_OPTIONAL, &in->light_mis) ||
+            jr_enum(r, j, "sampler", "integrator", JR_OPTIONAL, samplers, &sampler))
             return -1;
     } else {
         in->shadow_step_rate = in->step_rate;
@@ -192,6 +243,7 @@ static int load_integrator(loader *ld, const json_t *j)
     in->jitter = (dc_jitter)jitter;
     in->light_samples = (uint32_t)light_samples;
     in->distance_sampling = (dc_distance_sampling)distance;
+    in->sampler = sampler == SAMPLER_SOBOL ? SAMPLER_SOBOL : SAMPLER_LIBRARY;
     return 0;
 }
 
@@ -200,18 +252,20 @@ static int load_integrator(loader *ld, const json_t *j)
 static int load_light(loader *ld, const json_t *j, const char *where, light *l)
 {
     static const char *const types[] = {"point", "spot", "distant", "sphere", NULL};
-    static const char *const point_keys[] = {"type", "position", "color", "intensity", NULL};
+    static const char *const point_keys[] = {"type", "position", "color", "intensity", "group", NULL};
     static const char *const spot_keys[] = {"type", "position", "look_at", "direction",
                                             "color", "intensity", "inner_angle",
-                                            "outer_angle", NULL};
-    static const char *const distant_keys[] = {"type", "direction", "color", "irradiance", NULL};
+                                            "outer_angle", "group", NULL};
+    static const char *const distant_keys[] = {"type", "direction", "color", "irradiance", "group", NULL};
     static const char *const sphere_keys[] = {"type", "position", "radius", "color",
-                                              "radiance", "power", NULL};
+                                              "radiance", "power", "group", NULL};
     const json_reader *r = &ld->r;
     if (!json_is_object(j)) return jr_fail(r, where, "expected an object, got %s", jr_type_name(j));
     int kind;
     if (jr_enum(r, j, "type", where, JR_REQUIRED, types, &kind)) return -1;
     l->kind = (light_kind)kind;
+    l->group = 0;
+    if (jr_int(r, j, "group", where, JR_OPTIONAL, 0, DC_MAX_LIGHT_GROUPS - 1, &l->group)) return -1;
     vec3 color = v3(1, 1, 1);
     float scale = 1.0f;
     switch (l->kind) {
@@ -238,9 +292,11 @@ static int load_light(loader *ld, const json_t *j, const char *where, light *l)
         } else if (jr_vec3(r, j, "direction", where, JR_REQUIRED, JR_ANY, &d)) {
             return -1;
         }
-        if (!(v3_length(d) > 0.0f))
+        if (!v3_finite(d))
+            return jr_fail(r, where, "the spot light's axis 'look_at' - 'position' overflows "
+                                     "single precision");
+        if (!unit_vector(d, &l->direction))
             return jr_fail(r, where, "the spot light's axis has zero length");
-        l->direction = v3_normalize(d);
         jr_range angle = {0.0, 90.0, 1};
         float outer, inner;
         if (jr_float(r, j, "outer_angle", where, JR_REQUIRED, angle, &outer)) return -1;
@@ -257,9 +313,8 @@ static int load_light(loader *ld, const json_t *j, const char *where, light *l)
             jr_vec3(r, j, "direction", where, JR_REQUIRED, JR_ANY, &d) ||
             jr_float(r, j, "irradiance", where, JR_REQUIRED, JR_NON_NEGATIVE, &scale))
             return -1;
-        if (!(v3_length(d) > 0.0f))
+        if (!unit_vector(d, &l->direction))
             return jr_fail(r, where, "'direction' has zero length");
-        l->direction = v3_normalize(d);
         break;
     }
     case LIGHT_SPHERE: {
@@ -273,18 +328,41 @@ static int load_light(loader *ld, const json_t *j, const char *where, light *l)
             return jr_fail(r, where, "a sphere light takes exactly one of 'radiance' and 'power'");
         if (has_radiance) {
             if (jr_float(r, j, "radiance", where, JR_REQUIRED, JR_NON_NEGATIVE, &scale)) return -1;
-        } else {
+        }
+        /* Derived at load and used per sample: R^2 must be a normal float
+         * (not 0, not Inf), and so must the area. */
+        float r2 = l->radius * l->radius, area = 4.0f * PI_F * r2;
+        if (!(r2 >= FLT_MIN) || !isfinite(area))
+            return jr_fail(r, where, "'radius' %g is too %s: its square %g %s single precision",
+                           (double)l->radius, r2 >= FLT_MIN ? "large" : "small", (double)r2,
+                           r2 >= FLT_MIN ? "overflows" : "underflows");
+        if (has_power) {
             float power;
             if (jr_float(r, j, "power", where, JR_REQUIRED, JR_NON_NEGATIVE, &power)) return -1;
             /* A Lambertian emitter of area 4 pi R^2 and radiance L emits
              * pi L per unit area: power = 4 pi^2 R^2 L. */
-            scale = power / (4.0f * PI_F * PI_F * l->radius * l->radius);
+            scale = power / (PI_F * area);
+            if (!isfinite(scale))
+                return jr_fail(r, where, "'power' %g over an area of %g gives a radiance that "
+                                         "overflows single precision",
+                               (double)power, (double)area);
         }
         break;
     }
     }
     if (jr_color(r, j, "color", where, JR_OPTIONAL, JR_NON_NEGATIVE, &color)) return -1;
     l->value = v3_scale(color, scale);
+    /* A sphere light's sample carries up to 2 pi times its radiance. */
+    vec3 peak = l->kind == LIGHT_SPHERE ? v3_scale(l->value, 2.0f * PI_F) : l->value;
+    if (!v3_finite(peak)) {
+        const char *key = l->kind == LIGHT_DISTANT ? "irradiance"
+                          : l->kind == LIGHT_SPHERE ? (json_object_get(j, "power") ? "power" : "radiance")
+                                                    : "intensity";
+        return jr_fail(r, where,
+                       "'color' [%g, %g, %g] times '%s' %g overflows single precision (the "
+                       "light would be infinite)",
+                       (double)color.x, (double)color.y, (double)color.z, key, (double)scale);
+    }
     return 0;
 }
 
@@ -311,8 +389,7 @@ static int load_surface(loader *ld, const json_t *j, const char *where, surface 
             jr_vec3(r, j, "point", where, JR_REQUIRED, JR_ANY, &s->point) ||
             jr_vec3(r, j, "normal", where, JR_REQUIRED, JR_ANY, &n))
             return -1;
-        if (!(v3_length(n) > 0.0f)) return jr_fail(r, where, "'normal' has zero length");
-        s->normal = v3_normalize(n);
+        if (!unit_vector(n, &s->normal)) return jr_fail(r, where, "'normal' has zero length");
         break;
     }
     case SURFACE_SPHERE:
@@ -320,6 +397,10 @@ static int load_surface(loader *ld, const json_t *j, const char *where, surface 
             jr_vec3(r, j, "center", where, JR_REQUIRED, JR_ANY, &s->center) ||
             jr_float(r, j, "radius", where, JR_REQUIRED, JR_POSITIVE, &s->radius))
             return -1;
+        if (!(s->radius * s->radius >= FLT_MIN) || !isfinite(s->radius * s->radius))
+            return jr_fail(r, where, "'radius' %g is too %s: its square %s single precision",
+                           (double)s->radius, s->radius > 1.0f ? "large" : "small",
+                           s->radius > 1.0f ? "overflows" : "underflows");
         break;
     case SURFACE_BOX:
         if (jr_object(r, j, where, box_keys) ||
@@ -447,9 +528,76 @@ static int load_param(loader *ld, dc_volume *vol, const dc_shader_desc *shader, 
     return rc;
 }
 
+/* A plugin reference that is a file (as the library tells them apart). */
+static int names_file(const char *name)
+{
+    size_t len = strlen(name);
+    return strchr(name, '/') != NULL || (len >= 3 && strcmp(name + len - 3, ".so") == 0);
+}
+
+/* "'a', 'b' (--plugin-path), 'c' ($DC_PLUGIN_PATH)": the folders the library
+ * searches for NAME.so, for messages. */
+static void searched_folders(const loader *ld, char *out, size_t size)
+{
+    const char *lists[2] = {ld->opt ? ld->opt->plugin_path : NULL, getenv("DC_PLUGIN_PATH")};
+    const char *labels[2] = {"plugin path", "$DC_PLUGIN_PATH"};
+    size_t used = 0;
+    out[0] = '\0';
+    for (int k = 0; k < 2; ++k) {
+        const char *dirs = lists[k];
+        int any = 0;
+        for (const char *d = dirs; d && *d;) {
+            const char *end = strchr(d, ':');
+            int len = end ? (int)(end - d) : (int)strlen(d);
+            if (len > 0 && used < size) {
+                int w = snprintf(out + used, size - used, "%s'%.*s'", used ? ", " : "", len, d);
+                if (w > 0) used += (size_t)w;
+                any = 1;
+            }
+            d = end ? end + 1 : d + len;
+        }
+        if (any && used < size) {
+            int w = snprintf(out + used, size - used, " (%s)", labels[k]);
+            if (w > 0) used += (size_t)w;
+        }
+    }
+    if (!out[0]) snprintf(out, size, "none (no --plugin-path and no $DC_PLUGIN_PATH)");
+}
+
+/* A volume's "motion": {"times": [t0, t1, ...], "transforms": [T0, T1,
+ * ...]}, transforms at increasing shutter times (dc_volume_set_motion). */
+static int load_motion(loader *ld, dc_volume *vol, const json_t *j, int has_transform, const char *where)
+{
+    static const char *const keys[] = {"times", "transforms", NULL};
+    const json_reader *r = &ld->r;
+    char what[300];
+    snprintf(what, sizeof what, "%s.motion", where);
+    if (has_transform) return jr_fail(r, what, "give 'transform' or 'motion', not both");
+    if (jr_object(r, j, what, keys)) return -1;
+    const json_t *times = json_object_get(j, "times"), *xfs = json_object_get(j, "transforms");
+    if (!times || !xfs) return jr_fail(r, what, "needs both 'times' and 'transforms'");
+    if (!json_is_array(times) || !json_is_array(xfs) || json_array_size(times) != json_array_size(xfs) ||
+        json_array_size(times) < 2 || json_array_size(times) > DC_MAX_MOTION_SAMPLES)
+        return jr_fail(r, what, "'times' and 'transforms' must be arrays of the same length, 2 to %d",
+                       DC_MAX_MOTION_SAMPLES);
+    const size_t n = json_array_size(times);
+    float t[DC_MAX_MOTION_SAMPLES], m[16 * DC_MAX_MOTION_SAMPLES];
+    for (size_t i = 0; i < n; ++i) {
+        char item[340];
+        snprintf(item, sizeof item, "%s.times[%zu]", what, i);
+        if (jr_number_value(r, json_array_get(times, i), item, JR_ANY, &t[i])) return -1;
+        if (i > 0 && !(t[i] > t[i - 1])) return jr_fail(r, item, "%g does not follow %g", (double)t[i], (double)t[i - 1]);
+        snprintf(item, sizeof item, "%s.transforms[%zu]", what, i);
+        if (transform_from_json(r, json_array_get(xfs, i), item, m + 16 * i)) return -1;
+    }
+    if (dc_volume_set_motion(vol, (uint32_t)n, t, m) != DC_OK)
+        return jr_fail(r, what, "%s", dc_context_last_error_message(ld->sc->ctx));
+    return 0;
+}
+
 static int load_volume(loader *ld, const json_t *j, const char *where, int index)
 {
-    static const char *const keys[] = {"name", "shader", "plugin", "params", "transform", "visibility", NULL};
+    static const char *const keys[] = {"name", "shader", "plugin", "params", "transform", "motion", "visibility", NULL};
     const json_reader *r = &ld->r;
     dc_context *ctx = ld->sc->ctx;
     if (jr_object(r, j, where, keys)) return -1;
@@ -458,13 +606,17 @@ static int load_volume(loader *ld, const json_t *j, const char *where, int index
         jr_string(r, j, "shader", where, JR_OPTIONAL, &shader_name) ||
         jr_string(r, j, "plugin", where, JR_OPTIONAL, &plugin_name))
         return -1;
+    const int trusted = !(ld->opt && ld->opt->no_scene_plugins);
     if (plugin_name) {
         /* A path (it has a '/' or ends in .so) is relative to the scene
          * file; a bare name is searched on the plugin path. */
         char path[1024];
-        size_t len = strlen(plugin_name);
-        int is_path = strchr(plugin_name, '/') != NULL ||
-                      (len > 3 && strcmp(plugin_name + len - 3, ".so") == 0);
+        int is_path = names_file(plugin_name);
+        if (is_path && !trusted)
+            return jr_fail(r, where,
+                           "'plugin' names the file '%s', and --no-scene-plugins allows only "
+                           "plugins found by name on the plugin path (and the built-in shaders)",
+                           plugin_name);
         if (is_path) {
             if (join_path(ld, plugin_name, path, sizeof path))
                 return jr_fail(r, where, "plugin path '%s' is too long", plugin_name);
@@ -483,9 +635,20 @@ static int load_volume(loader *ld, const json_t *j, const char *where, int index
         }
     }
     if (!shader_name) return jr_fail(r, where, "missing required key 'shader'");
+    if (!trusted && !plugin_name && names_file(shader_name))
+        return jr_fail(r, where,
+                       "'shader' '%s' names a file, and --no-scene-plugins allows only plugins "
+                       "found by name on the plugin path (and the built-in shaders)",
+                       shader_name);
     dc_volume *vol = NULL;
-    if (dc_volume_create(ctx, shader_name, &vol) != DC_OK)
-        return jr_fail(r, where, "%s", dc_context_last_error_message(ctx));
+    if (dc_volume_create(ctx, shader_name, &vol) != DC_OK) {
+        if (plugin_name || dc_context_find_shader(ctx, shader_name))
+            return jr_fail(r, where, "%s", dc_context_last_error_message(ctx));
+        char folders[512];
+        searched_folders(ld, folders, sizeof folders);
+        return jr_fail(r, where, "%s; folders searched for %s.so: %s",
+                       dc_context_last_error_message(ctx), shader_name, folders);
+    }
     char label[128];
     snprintf(label, sizeof label, "volumes[%d]", index);
     if (dc_volume_set_name(vol, name ? name : label) != DC_OK)
@@ -514,6 +677,8 @@ static int load_volume(loader *ld, const json_t *j, const char *where, int index
         if (dc_volume_set_transform(vol, m) != DC_OK)
             return jr_fail(r, what, "%s", dc_context_last_error_message(ctx));
     }
+    const json_t *motion = json_object_get(j, "motion");
+    if (motion && load_motion(ld, vol, motion, xf != NULL, where)) return -1;
     const json_t *vis = json_object_get(j, "visibility");
     if (vis) {
         static const char *const vis_keys[] = {"camera", "shadow", "indirect", NULL};
@@ -584,6 +749,7 @@ static int load_document(loader *ld, const json_t *root, const scene_load_option
         snprintf(where, sizeof where, "lights[%zu]", i);
         if (load_light(ld, json_array_get(lights, i), where, &sc->lights[i])) return -1;
         sc->light_count = (int)i + 1;
+        if (sc->lights[i].group + 1 > sc->light_groups) sc->light_groups = sc->lights[i].group + 1;
     }
     for (size_t i = 0; i < ns; ++i) {
         snprintf(where, sizeof where, "surfaces[%zu]", i);
@@ -595,6 +761,7 @@ static int load_document(loader *ld, const json_t *root, const scene_load_option
     dc_context_desc desc;
     dc_context_desc_init(&desc);
     desc.plugin_path = opt ? opt->plugin_path : NULL;
+    desc.cancel = opt ? opt->cancel : NULL;
     desc.error_fn = capture_error;
     desc.error_user = create_error;
     if (dc_context_create(&desc, &sc->ctx) != DC_OK)
@@ -611,18 +778,59 @@ static int load_document(loader *ld, const json_t *root, const scene_load_option
     return 0;
 }
 
+/* Scene files larger than this are refused (a scene is a few kilobytes). */
+#define SCENE_MAX_BYTES (64u << 20)
+
 int scene_load(const char *path, const scene_load_options *opt, scene *out, char *err,
                size_t err_size)
 {
     memset(out, 0, sizeof *out);
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        snprintf(err, err_size, "cannot open scene file '%s': %s", path, strerror(errno));
+        return -1;
+    }
+    if (!S_ISREG(st.st_mode)) { /* a FIFO would block, a directory reads as nothing */
+        snprintf(err, err_size, "scene file '%s' is not a regular file", path);
+        return -1;
+    }
+    if ((unsigned long long)st.st_size > SCENE_MAX_BYTES) {
+        snprintf(err, err_size, "scene file '%s' is %lld bytes: more than the %u a scene may have",
+                 path, (long long)st.st_size, SCENE_MAX_BYTES);
+        return -1;
+    }
     FILE *fp = fopen(path, "rb");
     if (!fp) {
         snprintf(err, err_size, "cannot open scene file '%s': %s", path, strerror(errno));
         return -1;
     }
-    json_error_t jerr;
-    json_t *root = json_loadf(fp, JSON_REJECT_DUPLICATES, &jerr);
+    size_t cap = (size_t)st.st_size + 1, len = 0;
+    char *text = malloc(cap + 1);
+    if (!text) {
+        fclose(fp);
+        snprintf(err, err_size, "out of memory reading scene file '%s'", path);
+        return -1;
+    }
+    len = fread(text, 1, cap, fp); /* one byte more than stat said: a file that grew */
+    int read_error = ferror(fp);
     fclose(fp);
+    if (read_error || len == cap) {
+        free(text);
+        snprintf(err, err_size, "cannot read scene file '%s'%s", path,
+                 read_error ? "" : ": it changed size while being read");
+        return -1;
+    }
+    int rc = scene_load_text(path, text, len, opt, out, err, err_size);
+    free(text);
+    return rc;
+}
+
+int scene_load_text(const char *path, const char *text, size_t len,
+                    const scene_load_options *opt, scene *out, char *err, size_t err_size)
+{
+    memset(out, 0, sizeof *out);
+    json_error_t jerr;
+    json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &jerr);
     if (!root) {
         snprintf(err, err_size, "%s:%d:%d: JSON syntax error: %s", path, jerr.line, jerr.column,
                  jerr.text);
@@ -634,6 +842,22 @@ int scene_load(const char *path, const scene_load_options *opt, scene *out, char
     ld.r.err = err;
     ld.r.err_size = err_size;
     ld.sc = out;
+    ld.opt = opt;
+    /* Valid JSON cannot hold a NUL byte, so the first one ends the text. */
+    char *copy = malloc(len + 1);
+    if (!copy) {
+        json_decref(root);
+        snprintf(err, err_size, "%s: out of memory", path);
+        return -1;
+    }
+    memcpy(copy, text, len);
+    copy[len] = '\0';
+    int underflow = jr_check_text_underflow(&ld.r, copy);
+    free(copy);
+    if (underflow) {
+        json_decref(root);
+        return -1;
+    }
     const char *slash = strrchr(path, '/');
     if (slash) snprintf(ld.dir, sizeof ld.dir, "%.*s", (int)(slash - path), path);
     if (slash == path) snprintf(ld.dir, sizeof ld.dir, "/");
