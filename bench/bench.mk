@@ -5,6 +5,8 @@
 #                                  stdout, $(OUT)/bench/results.csv and PNG plots
 #   make bench BENCH_ARGS=--quick  a fast pass over the same code (smaller sweeps)
 #   make bench BENCH_LIB_DIR=DIR   measure a patched copy of lib/ kept in DIR
+#   make bench BENCH_BASE=no       without the multiple-scattering comparison against
+#                                  dcrender at the base commit (built from git)
 #   make check-bench               the harness's own parts against closed forms
 #                                  (light sampling, film strata, delta tracking, step
 #                                  counts, RMSE correction); part of `make check`
@@ -61,8 +63,30 @@ $(BENCH_DIR)/obj/%.o: bench/%.c
 $(BENCH_BIN): $(BENCH_OBJS) $(BENCH_LIB_A)
 	$(CC) $(USER_LDFLAGS) -pthread -o $@ $(BENCH_OBJS) $(BENCH_LIB_A) $(LIB_LIBS)
 
+# The base of the multiple-scattering comparison (bench/multiple_vs_base.py):
+# dcrender and vdb.so at BENCH_BASE_COMMIT, exported from git and built with
+# that commit's own Makefile into $(BUILD)/bench-base/. BENCH_BASE=no skips
+# the comparison.
+BENCH_BASE        ?= yes
+BENCH_BASE_COMMIT := e244607
+BENCH_BASE_DIR    := $(BUILD)/bench-base
+BENCH_BASE_STAMP  := $(BENCH_BASE_DIR)/.built-$(BENCH_BASE_COMMIT)
+
+$(BENCH_BASE_STAMP):
+	@git rev-parse -q --verify '$(BENCH_BASE_COMMIT)^{commit}' > /dev/null || { \
+	  echo "bench: commit $(BENCH_BASE_COMMIT) is not in this checkout's history (a shallow clone or an" \
+	       "export): the multiple-scattering comparison builds it from git; fetch the full history" \
+	       "or run 'make bench BENCH_BASE=no'" >&2; exit 1; }
+	@rm -rf $(BENCH_BASE_DIR) && mkdir -p $(BENCH_BASE_DIR)/src
+	@echo "bench: building dcrender and vdb.so at $(BENCH_BASE_COMMIT) into $(BENCH_BASE_DIR)"
+	@git archive $(BENCH_BASE_COMMIT) | tar -x -C $(BENCH_BASE_DIR)/src
+	@MAKEFLAGS= $(MAKE) -C $(BENCH_BASE_DIR)/src -j2 build/bin/dcrender build/plugins/vdb.so \
+	    > $(BENCH_BASE_DIR)/build.log 2>&1 || { tail -20 $(BENCH_BASE_DIR)/build.log; \
+	  echo "bench: building $(BENCH_BASE_COMMIT) failed (log: $(BENCH_BASE_DIR)/build.log)" >&2; exit 1; }
+	@touch $@
+
 .PHONY: bench
-bench: $(BENCH_BIN) $(PLUGINS) $(TOOLS)
+bench: $(BENCH_BIN) $(PLUGINS) $(TOOLS) $(if $(filter yes,$(BENCH_BASE)),$(BENCH_BASE_STAMP) $(EXR_TO_NPY))
 	@$(BENCH_PYTHON) -c 'import matplotlib' 2>/dev/null || { \
 	  echo "bench: $(BENCH_PYTHON) cannot import matplotlib (python3-matplotlib); run 'make deps'" >&2; exit 1; }
 	@test -f $(DC_DATA)/vdb/wdas_cloud_sixteenth.vdb || { \
@@ -72,6 +96,12 @@ bench: $(BENCH_BIN) $(PLUGINS) $(TOOLS)
 	    --dcrender $(BUILD)/bin/dcrender $(BENCH_ARGS) | tee $(OUT)/bench/stdout.txt; \
 	  test $${PIPESTATUS[0]} -eq 0
 	@MPLBACKEND=Agg $(BENCH_PYTHON) bench/plot.py $(OUT)/bench
+ifeq ($(BENCH_BASE),yes)
+	@$(BENCH_PYTHON) bench/multiple_vs_base.py --out $(OUT)/bench --data $(DC_DATA) \
+	    --base-dcrender $(BENCH_BASE_DIR)/src/build/bin/dcrender --base-plugins $(BENCH_BASE_DIR)/src/build/plugins \
+	    --dcrender $(BUILD)/bin/dcrender --plugins $(BUILD)/plugins --exr-to-npy $(EXR_TO_NPY) \
+	  | tee -a $(OUT)/bench/stdout.txt; test $${PIPESTATUS[0]} -eq 0
+endif
 
 $(BENCH_TEST_DIR)/%.o: bench/%.c
 	@mkdir -p $(dir $@)
