@@ -119,6 +119,33 @@ static double loglog_slope(const double *x, const double *y, int n)
     return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
+/* Camera-ray shader points per camera ray (all rays, those that miss the
+ * cloud included) at the library's default step rate and jitter: the
+ * figure that occupancy spans are meant to cut (issue 13). */
+static int measure_default_rate(renderer *r, results *res)
+{
+    dc_estimate_options defaults;
+    dc_estimate_options_init(&defaults);
+    render_settings rs;
+    render_settings_init(&rs);
+    rs.estimator = DC_ESTIMATOR_DECOUPLED;
+    rs.step_rate = defaults.march.step_rate;
+    rs.jitter = defaults.march.jitter;
+    rs.pixel_center = 1;
+    run_cost cost;
+    if (!measure(r, &rs, &cost)) return 0;
+    row_key k = row_key_empty("scaling", "wdas", "decoupled");
+    k.L = rs.light_samples;
+    k.step_rate = rs.step_rate;
+    k.jitter = jitter_name(rs.jitter);
+    k.rpp = 1;
+    results_row(res, &k, "camera_points_per_ray_default_rate", cost.camera_points);
+    printf("at the default step rate (%g, %s jitter): %.1f camera points per camera ray\n", (double)rs.step_rate,
+           jitter_name(rs.jitter), cost.camera_points);
+    results_summary(res, "points_wdas_default", cost.camera_points);
+    return 1;
+}
+
 enum { EST_BRUTE, EST_DEC1, EST_DEC4, EST_COUNT };
 static const char *const est_names[EST_COUNT] = {"brute_force", "decoupled", "decoupled"};
 static const uint32_t est_L[EST_COUNT] = {1, 1, 4};
@@ -155,6 +182,7 @@ static int run_medium(const bench_options *opt, results *res, medium_kind medium
     printf("%.0f%% of camera rays meet the medium; N is the steps on each of them (the per-ray columns average "
            "over all rays). Times: CPU of one thread.\n",
            100 * base.hit);
+    if (medium == MEDIUM_CLOUD && !measure_default_rate(&r, res)) goto fail;
     printf("%5s %7s %-12s %2s %10s %10s %9s %8s %8s %8s %8s\n", "N", "rate", "estimator", "L", "camera/ray",
            "shadow/ray", "CPU ms", "pts x", "time x", "bound", "x/bound");
     for (int i = 0; i < count; ++i) {

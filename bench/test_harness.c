@@ -4,7 +4,8 @@
  * light sampling (sphere, point and spot lights; the pdf lights_pdf gives
  * against the one lights_sample draws with), film stratification, delta
  * tracking, exact step counts of the test medium, the reference-noise
- * correction of the RMSE, the timing shim and the counting allocator. (make check-bench; the benchmark
+ * correction of the RMSE, the timing shim (spans and phase forwarded too)
+ * and the counting allocator. (make check-bench; the benchmark
  * itself is `make bench` and never part of `make check`.)
  */
 #include <math.h>
@@ -432,6 +433,40 @@ static void test_timed_shader_and_allocator(void **state)
     scene_destroy(&timed);
 }
 
+/* A shader with spans() and phase() (ABI 1.1), the homogeneous one: the
+ * shim forwards both, so the timed march equals the plain one. */
+static void test_timed_shader_forwards_spans(void **state)
+{
+    (void)state;
+    scene plain, timed;
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.3f, 0, NULL, 0, 0.0f};
+    assert_int_equal(scene_create(&plain, &no_paths, &so), DC_OK);
+    so.timed = 1;
+    assert_int_equal(scene_create(&timed, &no_paths, &so), DC_OK);
+    dc_segments *a, *b;
+    assert_int_equal(dc_segments_create(plain.ctx, &a), DC_OK);
+    assert_int_equal(dc_segments_create(timed.ctx, &b), DC_OK);
+    const dc_ray r = {{0.3f, -0.2f, 3.0f}, {0, 0, -1}, 0.0f, INFINITY, 0.0f, 5};
+    dc_march_options mo;
+    dc_march_options_init(&mo);
+    mo.step_rate = 10.0f;
+    assert_int_equal(dc_march(plain.ctx, &r, &mo, a), DC_OK);
+    assert_int_equal(dc_march(timed.ctx, &r, &mo, b), DC_OK);
+    assert_true(dc_segments_count(a) > 0);
+    assert_int_equal(dc_segments_count(a), dc_segments_count(b));
+    for (uint32_t i = 0; i < dc_segments_count(a); ++i) {
+        dc_segment x, y;
+        dc_segments_get(a, i, &x);
+        dc_segments_get(b, i, &y);
+        assert_memory_equal(&x, &y, sizeof x);
+    }
+    assert_true(timed.timed.spans_calls > 0);
+    dc_segments_destroy(a);
+    dc_segments_destroy(b);
+    scene_destroy(&plain);
+    scene_destroy(&timed);
+}
+
 /* Time to an error level from a chain that follows error^2 = B + C / t
  * exactly: between checkpoints and beyond them, the law's own answer;
  * unreachable below the bias; the first checkpoint when it is already
@@ -470,7 +505,8 @@ int main(void)
         cmocka_unit_test(test_renderer_variants_agree),
         cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_free_flight_homogeneous),
         cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_rmse_correction),
-        cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_time_to_level),
+        cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_timed_shader_forwards_spans),
+        cmocka_unit_test(test_time_to_level),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -87,6 +87,26 @@ static dc_status timed_majorant(const dc_interval_args *args, float *out)
     return st;
 }
 
+static dc_status timed_spans(const dc_spans_args *args)
+{
+    const timed_instance *ti = (const timed_instance *)args->instance;
+    dc_spans_args a = *args;
+    a.instance = ti->inner;
+    const uint64_t t0 = now_ns();
+    const dc_status st = ti->ts->inner->spans(&a);
+    count_call(&ti->ts->spans_ns, &ti->ts->spans_calls, t0, now_ns());
+    return st;
+}
+
+/* Called at commit, not per ray: forwarded untimed. */
+static dc_status timed_phase(const dc_phase_args *args)
+{
+    const timed_instance *ti = (const timed_instance *)args->instance;
+    dc_phase_args a = *args;
+    a.instance = ti->inner;
+    return ti->ts->inner->phase(&a);
+}
+
 static void timed_eval(const dc_eval_args *args)
 {
     const timed_instance *ti = (const timed_instance *)args->instance;
@@ -133,6 +153,8 @@ void timed_shader_init(timed_shader *ts, const dc_shader_desc *inner)
     ts->desc.samples = timed_samples;
     ts->desc.eval = timed_eval;
     ts->desc.majorant = inner->majorant ? timed_majorant : NULL;
+    ts->desc.phase = inner->phase ? timed_phase : NULL;
+    ts->desc.spans = inner->spans ? timed_spans : NULL;
     ts->shaders[0] = &ts->desc;
     dc_plugin_desc p = {DC_ABI_HEADER(dc_plugin_desc), ts->name, "1.0.0", ts->shaders, 1};
     ts->plugin = p;
@@ -148,6 +170,8 @@ void timed_shader_reset(timed_shader *ts)
     __atomic_store_n(&ts->samples_calls, 0, __ATOMIC_RELAXED);
     __atomic_store_n(&ts->majorant_ns, 0, __ATOMIC_RELAXED);
     __atomic_store_n(&ts->majorant_calls, 0, __ATOMIC_RELAXED);
+    __atomic_store_n(&ts->spans_ns, 0, __ATOMIC_RELAXED);
+    __atomic_store_n(&ts->spans_calls, 0, __ATOMIC_RELAXED);
 }
 
 /* ns measured over calls timed calls, less half a clock pair each. */
@@ -175,10 +199,16 @@ double timed_shader_majorant_seconds(const timed_shader *ts)
     return corrected_seconds(&ts->majorant_ns, &ts->majorant_calls, ts->clock_pair_ns);
 }
 
+double timed_shader_spans_seconds(const timed_shader *ts)
+{
+    return corrected_seconds(&ts->spans_ns, &ts->spans_calls, ts->clock_pair_ns);
+}
+
 double timed_shader_instrument_seconds(const timed_shader *ts)
 {
     const double calls = (double)(__atomic_load_n(&ts->eval_calls, __ATOMIC_RELAXED) +
                                   __atomic_load_n(&ts->samples_calls, __ATOMIC_RELAXED) +
-                                  __atomic_load_n(&ts->majorant_calls, __ATOMIC_RELAXED));
+                                  __atomic_load_n(&ts->majorant_calls, __ATOMIC_RELAXED) +
+                                  __atomic_load_n(&ts->spans_calls, __ATOMIC_RELAXED));
     return calls * ts->clock_pair_ns * 1e-9;
 }

@@ -1,7 +1,7 @@
 /*
  * timed_shader.h - a shader that forwards every callback to another shader
- * and times (monotonic clock) its eval() calls (and, apart, samples() and
- * majorant()), so the benchmark can split the wall time of a
+ * and times (monotonic clock) its eval() calls (and, apart, samples(),
+ * majorant() and spans()), so the benchmark can split the wall time of a
  * render into shader evaluation and everything else (the integrator).
  */
 #ifndef BENCH_TIMED_SHADER_H
@@ -26,6 +26,8 @@ typedef struct timed_shader {
     uint64_t samples_calls;
     uint64_t majorant_ns; /* time inside majorant() */
     uint64_t majorant_calls;
+    uint64_t spans_ns;    /* time inside spans() (ABI 1.1) */
+    uint64_t spans_calls;
     double clock_pair_ns; /* cost of two clock reads, measured at init */
 } timed_shader;
 
@@ -40,10 +42,12 @@ void timed_shader_reset(timed_shader *ts);
  *  minus the measured cost of the two clock reads around each call. */
 double timed_shader_eval_seconds(const timed_shader *ts);
 
-/*! timed_shader_samples_seconds() / timed_shader_majorant_seconds() : the
- *  same for samples() and for majorant(). */
+/*! timed_shader_samples_seconds() / timed_shader_majorant_seconds() /
+ *  timed_shader_spans_seconds() : the same for samples(), majorant() and
+ *  spans(). */
 double timed_shader_samples_seconds(const timed_shader *ts);
 double timed_shader_majorant_seconds(const timed_shader *ts);
+double timed_shader_spans_seconds(const timed_shader *ts);
 
 /*! timed_shader_instrument_seconds() : what the clock reads themselves
  *  added to the render (two per timed call), to take out of its total. */
