@@ -1,7 +1,7 @@
 /*
- * dcbench.c - the performance harness of the decoupled library: five
+ * dcbench.c - the performance harness of the decoupled library: six
  * sections (scaling in N, equal error, integrator overhead, batched
- * evaluation, threads), a table on stdout, results.csv in the output
+ * evaluation, threads, grid lookups against a dense copy), a table on stdout, results.csv in the output
  * folder, and a last line of stdout that sums it all up:
  *   bench: N=100 L=1 points_ratio_dense=... threads2=...
  */
@@ -23,7 +23,8 @@ static void usage(FILE *out)
             "  --plugins DIR    folder holding vdb.so and noise.so\n"
             "  --out DIR        results.csv, cached references, scratch files\n"
             "  --dcrender FILE  the host renderer, for the threads section (optional)\n"
-            "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads\n"
+            "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads,\n"
+            "                   dense_copy\n"
             "  --regimes IDS    equal-error regimes to run (default abcde)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
             "  --guide-points K light-guide points of the guided decoupled sweep (default 16;\n"
@@ -106,7 +107,7 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads"};
+    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads", "dense_copy"};
     if (sections) {
         char copy[256];
         snprintf(copy, sizeof copy, "%s", sections);
@@ -137,6 +138,7 @@ int main(int argc, char **argv)
     if (wants(sections, "overhead")) bad |= section_overhead(&opt, &res);
     if (wants(sections, "batching")) bad |= section_batching(&opt, &res);
     if (wants(sections, "threads")) bad |= section_threads(&opt, &res);
+    if (wants(sections, "dense_copy")) bad |= section_dense_copy(&opt, &res);
     results_close(&res);
     fprintf(stderr, "dcbench: %.0f s; results in %s\n", clock_wall() - t0, csv);
     if (bad) fprintf(stderr, "dcbench: some sections failed (see above)\n");

@@ -27,10 +27,11 @@ static int medium_settings(const bench_paths *paths, const scene_options *opt, c
         snprintf(buf[n++], sizeof buf[0], "albedo=%.9g", (double)opt->albedo);
         break;
     case MEDIUM_CLOUD:
+    case MEDIUM_CLOUD_DENSE_COPY:
     case MEDIUM_SMOKE:
         *name = "vdb";
         snprintf(buf[n++], sizeof buf[0], "filename=%s/vdb/%s", paths->data_dir,
-                 opt->medium == MEDIUM_CLOUD ? "wdas_cloud_sixteenth.vdb" : "smoke.vdb");
+                 opt->medium == MEDIUM_SMOKE ? "smoke.vdb" : "wdas_cloud_sixteenth.vdb");
         snprintf(buf[n++], sizeof buf[0], "density_scale=%.9g", (double)opt->density);
         snprintf(buf[n++], sizeof buf[0], "albedo=%.9g", (double)opt->albedo);
         snprintf(buf[n++], sizeof buf[0], "g=%.9g", (double)opt->g);
@@ -108,6 +109,16 @@ dc_status scene_create(scene *sc, const bench_paths *paths, const scene_options 
         st = DC_ERROR_INVALID_ARGUMENT;
         fprintf(stderr, "dcbench: shader '%s' is not registered\n", name);
         goto fail;
+    }
+    if (opt->medium == MEDIUM_CLOUD_DENSE_COPY) {
+        if (opt->timed) {
+            fprintf(stderr, "dcbench: the dense copy of the cloud has no timing shim\n");
+            st = DC_ERROR_INVALID_ARGUMENT;
+            goto fail;
+        }
+        dense_copy_shader_init(&sc->dense_copy, sc->inner);
+        if ((st = dc_context_register_plugin(sc->ctx, &sc->dense_copy.plugin, NULL)) != DC_OK) goto fail;
+        name = sc->dense_copy.name;
     }
     if (opt->timed) {
         timed_shader_init(&sc->timed, sc->inner);

@@ -7,6 +7,7 @@
 
 #include "camera.h"
 #include "decoupled.h"
+#include "dense_copy_shader.h"
 #include "lights.h"
 #include "shader_params.h"
 #include "timed_shader.h"
@@ -24,8 +25,10 @@ typedef enum medium_kind {
     MEDIUM_CLOUD,       /* the WDAS cloud (1/16 resolution) through vdb.so */
     MEDIUM_SMOKE,       /* smoke.vdb through vdb.so */
     MEDIUM_HOMOGENEOUS, /* the built-in constant medium */
-    MEDIUM_FOG_CLOUD    /* two volumes: a noise cloud (noise.so) inside a box of thin
+    MEDIUM_FOG_CLOUD,   /* two volumes: a noise cloud (noise.so) inside a box of thin
                            homogeneous fog (scene.c gives their shapes) */
+    MEDIUM_CLOUD_DENSE_COPY /* the WDAS cloud copied from vdb.so into a dense array behind a
+                               trilinear in-process shader (dense_copy_shader.h) */
 } medium_kind;
 
 /* The fog-cloud medium: a noise sphere of this radius at the origin
@@ -53,6 +56,7 @@ typedef struct scene {
     dc_context *ctx;
     const dc_shader_desc *inner; /* the medium's shader (fog-cloud: the cloud's) */
     timed_shader timed;          /* in use when options.timed */
+    dense_copy_shader dense_copy; /* in use for MEDIUM_CLOUD_DENSE_COPY */
     shader_instance own;         /* when options.own_instance */
     int has_own;
     float lower[3], upper[3];    /* world bounds of the medium */

@@ -4,8 +4,9 @@
  * light sampling (sphere, point and spot lights; the pdf lights_pdf gives
  * against the one lights_sample draws with), film stratification, delta
  * tracking, exact step counts of the test medium, the reference-noise
- * correction of the RMSE, the timing shim (spans and phase forwarded too)
- * and the counting allocator. (make check-bench; the benchmark
+ * correction of the RMSE, the timing shim (spans and phase forwarded too),
+ * the dense copy of a grid shader (exact for a linear field) and the
+ * counting allocator. (make check-bench; the benchmark
  * itself is `make bench` and never part of `make check`.)
  */
 #include <math.h>
@@ -19,6 +20,7 @@
 #include <cmocka.h>
 
 #include "counting_allocator.h"
+#include "dense_copy_shader.h"
 #include "dense_shader.h"
 #include "film_samples.h"
 #include "free_flight.h"
@@ -467,6 +469,81 @@ static void test_timed_shader_forwards_spans(void **state)
     scene_destroy(&timed);
 }
 
+/* A grid-like test shader for the dense copy: the box [0, 2] x [0, 1] x
+ * [0, 1] in voxels of 1/8, extinction linear in position. */
+static float ramp_sigma_t(float x, float y, float z) { return 1.0f + 2.0f * x + 3.0f * y + 4.0f * z; }
+
+static dc_status ramp_init(const dc_init_args *args)
+{
+    *args->instance = NULL;
+    return DC_OK;
+}
+
+static dc_status ramp_bounds(const dc_bounds_args *args)
+{
+    const float hi[3] = {2, 1, 1};
+    for (int k = 0; k < 3; ++k) {
+        args->lower[k] = 0.0f;
+        args->upper[k] = hi[k];
+    }
+    return DC_OK;
+}
+
+static uint32_t ramp_samples(const dc_interval_args *args)
+{
+    const float *d = args->dir;
+    const double voxels = 8.0 * (args->t1 - args->t0) * sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    return (uint32_t)ceil(voxels - 1e-4);
+}
+
+static void ramp_eval(const dc_eval_args *args)
+{
+    for (uint32_t i = 0; i < args->count; ++i) {
+        const float st = ramp_sigma_t(args->px[i], args->py[i], args->pz[i]);
+        for (int c = 0; c < 3; ++c) {
+            args->out.sigma_s[c][i] = 0.75f * st;
+            args->out.sigma_a[c][i] = 0.25f * st;
+        }
+        args->out.g[i] = 0.5f;
+    }
+}
+
+/* Trilinear interpolation reproduces a linear field exactly: the dense
+ * copy of the ramp returns it at any point inside, with its albedo and g,
+ * and makes as many nodes as samples() counts voxels (17 x 9 x 9). */
+static void test_dense_copy_linear_field(void **state)
+{
+    (void)state;
+    static const dc_shader_desc ramp = {DC_ABI_HEADER(dc_shader_desc), "ramp", NULL, 0, NULL, 0, ramp_init, NULL,
+                                        ramp_bounds, ramp_samples, ramp_eval, NULL, NULL, NULL};
+    static dense_copy_shader copy;
+    dense_copy_shader_init(&copy, &ramp);
+    shader_instance si;
+    assert_int_equal(shader_instance_create(&copy.desc, NULL, 0, &si), DC_OK);
+    assert_int_equal(copy.nodes, 17 * 9 * 9);
+    enum { N = 64 };
+    float px[N], py[N], pz[N], t[N], out[10][N];
+    for (int i = 0; i < N; ++i) {
+        px[i] = 2.0f * dc_random_uniform(7, 0, (uint32_t)i);
+        py[i] = dc_random_uniform(7, 1, (uint32_t)i);
+        pz[i] = dc_random_uniform(7, 2, (uint32_t)i);
+        t[i] = 0.0f;
+    }
+    const float dir[3] = {1, 0, 0};
+    dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), si.instance, N, px, py, pz, t, dir, 0.0f,
+                      {{out[0], out[1], out[2]}, {out[3], out[4], out[5]}, {out[6], out[7], out[8]}, out[9]}};
+    copy.desc.eval(&a);
+    for (int i = 0; i < N; ++i) {
+        const float st = ramp_sigma_t(px[i], py[i], pz[i]);
+        for (int c = 0; c < 3; ++c) {
+            assert_true(fabsf(out[c][i] - 0.75f * st) <= 1e-5f * st);
+            assert_true(fabsf(out[3 + c][i] - 0.25f * st) <= 1e-5f * st);
+        }
+        assert_true(out[9][i] == 0.5f);
+    }
+    shader_instance_destroy(&si);
+}
+
 /* Time to an error level from a chain that follows error^2 = B + C / t
  * exactly: between checkpoints and beyond them, the law's own answer;
  * unreachable below the bias; the first checkpoint when it is already
@@ -506,7 +583,7 @@ int main(void)
         cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_free_flight_homogeneous),
         cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_rmse_correction),
         cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_timed_shader_forwards_spans),
-        cmocka_unit_test(test_time_to_level),
+        cmocka_unit_test(test_dense_copy_linear_field), cmocka_unit_test(test_time_to_level),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
