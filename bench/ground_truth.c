@@ -89,18 +89,24 @@ static void compare(ground_truth *gt)
 {
     const image *a = &gt->ref, *b = &gt->check;
     const size_t n = (size_t)a->width * (size_t)a->height * 3;
-    double ms = 0.0, var_b = 0.0, var_a = 0.0;
+    double ms = 0.0, var_b = 0.0, var_a = 0.0, excess2 = 0.0;
     for (size_t i = 0; i < n; ++i) {
         const double d = a->sum[i] / (double)a->samples - b->sum[i] / (double)b->samples;
+        const double excess = d * d - a->var_mean[i] - b->var_mean[i]; /* the squared bias, per value */
         ms += d * d;
         var_a += a->var_mean[i];
         var_b += b->var_mean[i];
+        excess2 += excess * excess;
     }
     const double ma = image_mean(a), mb = image_mean(b);
     gt->mean_bias = (ma - mb) / mb;
     gt->mean_bias_error = sqrt(var_a + var_b) / (double)n / mb;
     const double resid = ms / (double)n - (var_a + var_b) / (double)n;
     gt->rms_bias = resid > 0.0 ? sqrt(resid) / ma : 0.0;
+    /* The standard error of resid, from the spread of the per-value excesses. */
+    const double spread = excess2 / (double)n - resid * resid;
+    const double bound = resid + 2.0 * sqrt((spread > 0.0 ? spread : 0.0) / (double)n);
+    gt->rms_bias_bound = bound > 0.0 ? sqrt(bound) / ma : 0.0;
 }
 
 static void info_path(const bench_options *opt, const regime *g, const char *what, char *out, size_t size)

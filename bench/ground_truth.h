@@ -28,6 +28,8 @@ typedef struct ground_truth {
     double mean_bias;     /* (mean(ref) - mean(check)) / mean(check) */
     double mean_bias_error; /* standard error of mean_bias */
     double rms_bias;      /* RMS of ref - check with both noises removed, relative */
+    double rms_bias_bound; /* rms_bias with two standard errors of its estimate added:
+                              the reference's own error, at the most */
     double ref_seconds, check_seconds; /* wall time it took to build them */
     int cached;           /* read from the cache */
 } ground_truth;

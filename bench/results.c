@@ -64,11 +64,17 @@ void results_note_extrapolated(results *r, const char *name)
     snprintf(r->extrapolated + used, sizeof r->extrapolated - used, "%s%s", used ? "," : "", name);
 }
 
+void results_note_unsound(results *r, const char *name)
+{
+    const size_t used = strlen(r->unsound);
+    snprintf(r->unsound + used, sizeof r->unsound - used, "%s%s", used ? "," : "", name);
+}
+
 const char *results_summary_line(results *r)
 {
     const size_t used = strlen(r->summary);
-    snprintf(r->summary + used, sizeof r->summary - used, " extrapolated=%s",
-             r->extrapolated[0] ? r->extrapolated : "none");
+    snprintf(r->summary + used, sizeof r->summary - used, " extrapolated=%s unsound_reference=%s",
+             r->extrapolated[0] ? r->extrapolated : "none", r->unsound[0] ? r->unsound : "none");
     return r->summary;
 }
 

@@ -28,6 +28,7 @@ typedef struct results {
     FILE *csv;
     char summary[2048];
     char extrapolated[256]; /* comma-separated names of extrapolated figures */
+    char unsound[256];      /* and of figures withheld for their reference */
 } results;
 
 /*! results_open() : create (truncate) the CSV at path and write its header.
@@ -46,8 +47,13 @@ void results_summary(results *r, const char *key, double value);
  *  extrapolation; results_summary_line() lists them as extrapolated=... */
 void results_note_extrapolated(results *r, const char *name);
 
-/*! results_summary_line() : the summary pairs, then extrapolated=LIST (or
- *  none). Valid until the next call on r. */
+/*! results_note_unsound() : name a summary figure withheld because its
+ *  reference is not good enough at its level; results_summary_line() lists
+ *  them as unsound_reference=... */
+void results_note_unsound(results *r, const char *name);
+
+/*! results_summary_line() : the summary pairs, then extrapolated=LIST and
+ *  unsound_reference=LIST (each or none). Valid until the next call on r. */
 const char *results_summary_line(results *r);
 
 /*! jitter_name() : "step", "ray" or "midpoint". */

@@ -211,9 +211,9 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
            (double)g->ref_rate, (unsigned)g->ref_L, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
            gt.cached ? "cached" : "new", gt.ref_seconds);
     printf("unbiased check (tracking, %llu rays per pixel, noise %.2f%%, built in %.0f s): mean differs by "
-           "%+.2f%% +- %.2f%%, RMS difference beyond noise %.2f%%\n",
+           "%+.2f%% +- %.2f%%, RMS difference beyond noise %.2f%% (at most %.2f%%)\n",
            (unsigned long long)gt.check.samples, 100 * gt.check_noise, gt.check_seconds, 100 * gt.mean_bias,
-           100 * gt.mean_bias_error, 100 * gt.rms_bias);
+           100 * gt.mean_bias_error, 100 * gt.rms_bias, 100 * gt.rms_bias_bound);
     results_row(res, &mk, "reference_noise", gt.ref_noise);
     results_row(res, &mk, "reference_rpp", (double)gt.ref.samples);
     results_row(res, &mk, "reference_build_s", gt.ref_seconds);
@@ -222,6 +222,7 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
     results_row(res, &mk, "reference_mean_bias", gt.mean_bias);
     results_row(res, &mk, "reference_mean_bias_error", gt.mean_bias_error);
     results_row(res, &mk, "reference_rms_bias", gt.rms_bias);
+    results_row(res, &mk, "reference_rms_bias_bound", gt.rms_bias_bound);
 
     static sweep sweeps[EST_COUNT];
     for (int e = 0; e < EST_COUNT; ++e) {
@@ -308,8 +309,23 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
             results_row(res, &sk, metric, ratio);
             if (e == EST_EQUIANGULAR) vs_sigma = ratio;
         }
-        const int want = (g->id == 'a' && l <= 1) || (g->id != 'a' && l == 1);
-        if (want) {
+        /* A level the reference's own error may reach is no level: every
+         * image is scored against the reference, and none can get closer
+         * to it than that error. */
+        const int sound = gt.rms_bias_bound < sweep_levels[l];
+        if (!sound)
+            printf("%4.0f%%  the reference may be off by %.2f%% RMS: not good enough for this level, no speed-up "
+                   "is published\n",
+                   pct, 100 * gt.rms_bias_bound);
+        snprintf(metric, sizeof metric, "reference_sound_%.0fpct", pct);
+        results_row(res, &sk, metric, sound);
+        const int want = (g->id == 'a' && l <= 1) || (g->id != 'a' && l == 1) || (g->id == 'd' && l == 2);
+        if (want && !sound) {
+            snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, pct);
+            results_summary(res, metric, NAN);
+            snprintf(metric, sizeof metric, "%c_%.0fpct", g->id, pct);
+            results_note_unsound(res, metric);
+        } else if (want) {
             snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, pct);
             results_summary(res, metric, speedup);
             if (b->extrapolated || d->extrapolated) {
@@ -319,8 +335,11 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         }
         if (l == 1 && runs_sweep(opt, &sc, EST_EQUIANGULAR) && runs_sweep(opt, &sc, EST_DECOUPLED)) {
             snprintf(metric, sizeof metric, "speedup_%c_vs_sigma_%.0fpct", g->id, pct);
-            results_summary(res, metric, vs_sigma);
-            if (sweeps[EST_DECOUPLED].best[l].extrapolated || sweeps[EST_EQUIANGULAR].best[l].extrapolated) {
+            results_summary(res, metric, sound ? vs_sigma : NAN);
+            if (!sound) {
+                snprintf(metric, sizeof metric, "%c_vs_sigma_%.0fpct", g->id, pct);
+                results_note_unsound(res, metric);
+            } else if (sweeps[EST_DECOUPLED].best[l].extrapolated || sweeps[EST_EQUIANGULAR].best[l].extrapolated) {
                 snprintf(metric, sizeof metric, "%c_vs_sigma_%.0fpct", g->id, pct);
                 results_note_extrapolated(res, metric);
             }
