@@ -114,21 +114,22 @@ static int sample_nodes(const dc_init_args *args, const dc_shader_desc *inner, d
     void *reader = d->inner;
     if (interp >= 0) {
         static const char *const nearest = "nearest";
-        const void *values[256];
-        if (inner->param_count > 256) return 0;
-        memcpy(values, args->values, inner->param_count * sizeof values[0]);
+        const void **values = (const void **)malloc(inner->param_count * sizeof *values);
+        if (!values) return 0;
+        memcpy(values, args->values, inner->param_count * sizeof *values);
         values[interp] = &nearest;
         dc_init_args a = *args;
         a.shader = inner;
         a.values = values;
         a.instance = &reader;
-        if (inner->init(&a) != DC_OK) return 0;
+        const dc_status st = inner->init(&a);
+        free(values);
+        if (st != DC_OK) return 0;
     }
     const int ok = sample_with(args, inner, reader, d);
     if (reader != d->inner && inner->release) inner->release(reader);
     return ok;
 }
-
 
 /* The lattice: the inner bounds, with as many cells along each axis as
  * samples() counts voxels across it. */
