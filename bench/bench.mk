@@ -1,13 +1,15 @@
 # bench/bench.mk - `make bench`: the performance harness (docs/PERFORMANCE.md).
 #
 #   make bench                     everything: scaling in N, equal error, integrator
-#                                  overhead, batched evaluation, threads; a table on
-#                                  stdout, $(OUT)/bench/results.csv and PNG plots
+#                                  overhead, batched evaluation, threads, grid lookups
+#                                  against a dense copy; a table on stdout,
+#                                  $(OUT)/bench/results.csv and PNG plots
 #   make bench BENCH_ARGS=--quick  a fast pass over the same code (smaller sweeps)
 #   make bench BENCH_LIB_DIR=DIR   measure a patched copy of lib/ kept in DIR
 #   make check-bench               the harness's own parts against closed forms
 #                                  (light sampling, film strata, delta tracking, step
-#                                  counts, RMSE correction); part of `make check`
+#                                  counts, RMSE correction, timing shim, dense copy);
+#                                  part of `make check`
 #
 # The benchmark itself is not part of `make check`. The harness links its own copy of the library,
 # compiled from $(BENCH_LIB_DIR) with $(BENCH_OPT) into $(BUILD)/bench/; the
