@@ -85,7 +85,7 @@ static int build(const regime *g, const scene *sc, int threads, const render_set
     return ok;
 }
 
-static void compare(ground_truth *gt)
+void ground_truth_compare(ground_truth *gt)
 {
     const image *a = &gt->ref, *b = &gt->check;
     const size_t n = (size_t)a->width * (size_t)a->height * 3;
@@ -186,7 +186,7 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
     gt->cached = loaded;
     gt->ref_noise = image_noise(&gt->ref);
     gt->check_noise = image_noise(&gt->check);
-    compare(gt);
+    ground_truth_compare(gt);
     return 1;
 }
 

@@ -39,6 +39,10 @@ typedef struct ground_truth {
  *  @return 1 on success. */
 int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc, ground_truth *gt);
 
+/*! ground_truth_compare() : the mean_bias, rms_bias and rms_bias_bound
+ *  of gt->ref against gt->check (both with var_mean set). */
+void ground_truth_compare(ground_truth *gt);
+
 void ground_truth_destroy(ground_truth *gt);
 
 #endif

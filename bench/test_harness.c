@@ -4,10 +4,10 @@
  * light sampling (sphere, point and spot lights; the pdf lights_pdf gives
  * against the one lights_sample draws with), film stratification, delta
  * tracking, exact step counts of the test medium, the reference-noise
- * correction of the RMSE, the timing shim (spans and phase forwarded too),
- * the dense copy of a grid shader (exact for a linear field) and the
- * counting allocator. (make check-bench; the benchmark
- * itself is `make bench` and never part of `make check`.)
+ * correction of the RMSE, the bound on a reference's bias, the timing shim
+ * (spans and phase forwarded too), the dense copy of a grid shader (exact
+ * for a linear field) and the counting allocator. (make check-bench; the
+ * benchmark itself is `make bench` and never part of `make check`.)
  */
 #include <math.h>
 #include <setjmp.h>
@@ -24,6 +24,7 @@
 #include "dense_shader.h"
 #include "film_samples.h"
 #include "free_flight.h"
+#include "ground_truth.h"
 #include "image.h"
 #include "lights.h"
 #include "render.h"
@@ -400,6 +401,35 @@ static void test_rmse_correction(void **state)
     image_destroy(&img);
 }
 
+/* The reference's bias against the unbiased check: the RMS difference with
+ * both noises taken out, and its bound, two standard errors above it. With
+ * squared differences beyond the noises of 0.01 and 0.03 in equal numbers,
+ * their mean is 0.02 and their spread 0.01, so the bound is
+ * sqrt(0.02 + 2 * 0.01 / sqrt(n)) over the mean. */
+static void test_reference_bias_bound(void **state)
+{
+    (void)state;
+    ground_truth gt;
+    memset(&gt, 0, sizeof gt);
+    assert_true(image_create(&gt.ref, 4, 2));
+    assert_true(image_create(&gt.check, 4, 2));
+    gt.ref.samples = gt.check.samples = 1;
+    gt.ref.var_mean = (double *)calloc(24, sizeof(double));
+    gt.check.var_mean = (double *)calloc(24, sizeof(double));
+    for (int i = 0; i < 24; ++i) {
+        const double excess = i % 2 ? 0.03 : 0.01;
+        gt.ref.var_mean[i] = 0.001;
+        gt.check.var_mean[i] = 0.004;
+        gt.check.sum[i] = 2.0;
+        gt.ref.sum[i] = 2.0 + (i % 4 < 2 ? 1.0 : -1.0) * sqrt(excess + 0.005);
+    }
+    ground_truth_compare(&gt);
+    const double mean_ref = image_mean(&gt.ref);
+    assert_true(fabs(gt.rms_bias - sqrt(0.02) / mean_ref) < 1e-12);
+    assert_true(fabs(gt.rms_bias_bound - sqrt(0.02 + 2.0 * 0.01 / sqrt(24.0)) / mean_ref) < 1e-12);
+    ground_truth_destroy(&gt);
+}
+
 /* The shim returns exactly what the wrapped shader returns and counts the
  * points; the allocator counts what the library asks for. */
 static void test_timed_shader_and_allocator(void **state)
@@ -582,6 +612,7 @@ int main(void)
         cmocka_unit_test(test_renderer_variants_agree),
         cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_free_flight_homogeneous),
         cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_rmse_correction),
+        cmocka_unit_test(test_reference_bias_bound),
         cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_timed_shader_forwards_spans),
         cmocka_unit_test(test_dense_copy_linear_field), cmocka_unit_test(test_time_to_level),
     };
