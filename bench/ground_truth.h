@@ -28,6 +28,8 @@ typedef struct ground_truth {
     double mean_bias;     /* (mean(ref) - mean(check)) / mean(check) */
     double mean_bias_error; /* standard error of mean_bias */
     double rms_bias;      /* RMS of ref - check with both noises removed, relative */
+    double rms_bias_bound; /* rms_bias with two standard errors of its estimate added:
+                              the reference's own error, at the most */
     double ref_seconds, check_seconds; /* wall time it took to build them */
     int cached;           /* read from the cache */
 } ground_truth;
@@ -36,6 +38,10 @@ typedef struct ground_truth {
  *  cache, or build them (on opt->threads threads) and save them.
  *  @return 1 on success. */
 int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc, ground_truth *gt);
+
+/*! ground_truth_compare() : the mean_bias, rms_bias and rms_bias_bound
+ *  of gt->ref against gt->check (both with var_mean set). */
+void ground_truth_compare(ground_truth *gt);
 
 void ground_truth_destroy(ground_truth *gt);
 
