@@ -6,8 +6,8 @@
 #   make bench BENCH_ARGS=--quick  a fast pass over the same code (smaller sweeps)
 #   make bench BENCH_LIB_DIR=DIR   measure a patched copy of lib/ kept in DIR
 #   make check-bench               the harness's own parts against closed forms
-#                                  (light sampling, film strata, delta tracking, step
-#                                  counts, RMSE correction); part of `make check`
+#                                  (light sampling, film strata, paths of all orders,
+#                                  step counts, RMSE correction); part of `make check`
 #
 # The benchmark itself is not part of `make check`. The harness links its own copy of the library,
 # compiled from $(BENCH_LIB_DIR) with $(BENCH_OPT) into $(BUILD)/bench/; the

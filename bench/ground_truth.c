@@ -14,6 +14,8 @@
 #define CHECK_SEED 0x63686b0000000000ull /* "chk" */
 #define REF_MAX_SECONDS 3600.0
 #define CHECK_MAX_SECONDS 900.0
+/* Names the way render.c continues paths; change it when that changes. */
+#define PATH_MODEL "dc_bounce_sample; indirect rays L 1; unbiased: free flight + dc_direct_light"
 
 /* FNV-1a over the bytes of a value. */
 static void digest(uint64_t *h, const void *data, size_t size)
@@ -45,6 +47,9 @@ static void cache_key(const regime *g, const scene *sc, double ref_noise, double
     digest(&h, rates, sizeof rates);
     const int technique = (int)g->ref_distance;
     digest(&h, &technique, sizeof technique);
+    /* How render.c continues paths is part of a multiple-scattering image;
+     * single scattering never reaches that code, so its keys stay. */
+    if (g->max_bounces > 0) digest(&h, PATH_MODEL, sizeof PATH_MODEL);
     snprintf(key, size, "%s %dx%d ref_rate=%g L=%u bounces=%d noise=%g/%g digest=%016llx", g->name, g->width,
              g->height, (double)g->ref_rate, (unsigned)g->ref_L, g->max_bounces, ref_noise, check_noise,
              (unsigned long long)h);

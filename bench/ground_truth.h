@@ -6,8 +6,8 @@
  * samples (the brief allows a fine-step marcher; the unbiased tracker is
  * about twenty times less efficient on these scenes, so a reference from
  * it alone would take hours). Its bias is then measured against the
- * unbiased estimator (DC_ESTIMATOR_REFERENCE, with delta-tracking path
- * continuation for multiple scattering), run to a noise of about 1%.
+ * unbiased estimator (DC_ESTIMATOR_REFERENCE; its paths continue by the
+ * library's free flight, dc_free_flight), run to a noise of about 1%.
  * Both are rendered as independent replicas, whose spread gives an honest
  * noise figure even though samples inside a replica are stratified.
  * Both are cached under the output folder, keyed by every number that

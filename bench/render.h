@@ -1,7 +1,9 @@
 /*
  * render.h - rendering a scene into an image with one estimator
  * configuration, on one or more threads, with optional multiple scattering
- * (path continuation implemented here over the public API).
+ * (paths continued as dcrender continues them: the library's
+ * dc_bounce_sample, free flight and dc_direct_light for the unbiased
+ * estimator, Russian roulette on the throughput).
  */
 #ifndef BENCH_RENDER_H
 #define BENCH_RENDER_H
@@ -9,7 +11,6 @@
 #include <stdint.h>
 
 #include "decoupled.h"
-#include "free_flight.h"
 #include "image.h"
 #include "scene.h"
 
@@ -22,7 +23,11 @@ typedef struct render_settings {
     float indirect_rate;    /* secondary path segments and their shadow rays */
     uint32_t light_samples; /* L (decoupled) */
     dc_jitter jitter;
-    int max_bounces;        /* scattering events after the first; 0 = single scattering */
+    int max_bounces;        /* scattering events after the first, a hard cap; 0 = single
+                               scattering */
+    int roulette_depth;     /* from this many bounces on, a path continues with probability
+                               min(1, its max-channel throughput) and carries 1 / that
+                               (dcrender's integrator.roulette_depth); 0 = never */
     int pixel_center;       /* 1: every camera ray through its pixel centre */
     uint32_t guide_points;  /* decoupled: light-guide points K, 0 = plain sigma_s T pdf */
     float guide_step_rate;  /* decoupled: the guide's shadow step rate relative to step_rate */
@@ -33,7 +38,7 @@ typedef struct render_settings {
 } render_settings;
 
 /*! render_settings_init() : decoupled, rate 1, L 1, per-step jitter,
- *  single scattering, random positions in the pixel, no light guide
+ *  single scattering (no roulette), random positions in the pixel, no light guide
  *  (guide step rate at the library's default), light sampling alone (no
  *  MIS with phase sampling), distances from sigma_s T alone. */
 void render_settings_init(render_settings *rs);
@@ -43,7 +48,6 @@ typedef struct renderer {
     const scene *sc;
     int threads;
     dc_segments *seg[RENDER_MAX_THREADS];
-    free_flight_scratch *flight[RENDER_MAX_THREADS];
     dc_stats stats;      /* of the last pass, summed over threads */
     double cpu_seconds;  /* of the last pass, summed over threads */
     double wall_seconds; /* of the last pass */
@@ -61,8 +65,11 @@ void renderer_destroy(renderer *r);
 dc_status render_pass(renderer *r, const render_settings *rs, uint64_t seed, uint32_t first, uint32_t count,
                       image *img);
 
-/*! render_sample() : radiance of one camera ray, on thread slot tid of r.
- *  Exposed for the sections that count per-ray work. */
+/*! render_sample() : radiance of one camera ray (its whole path), on
+ *  thread slot tid of r. The camera ray takes rs->light_samples; rays that
+ *  continue a path take one light sample and march at rs->indirect_rate,
+ *  as dcrender's indirect rays do. Exposed for the sections that count
+ *  per-ray work. */
 dc_status render_sample(const renderer *r, int tid, const render_settings *rs, const dc_ray *camera_ray,
                         float radiance[3]);
 

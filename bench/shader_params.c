@@ -147,11 +147,6 @@ dc_status shader_instance_create(const dc_shader_desc *desc, const char *const *
 
     dc_bounds_args b = {DC_ABI_HEADER(dc_bounds_args), out->instance, out->lower, out->upper};
     st = desc->bounds(&b);
-    if (st == DC_OK && desc->majorant) {
-        const float org[3] = {0, 0, 0}, dir[3] = {1, 0, 0};
-        dc_interval_args ia = {DC_ABI_HEADER(dc_interval_args), out->instance, org, dir, 0.0f, 1.0f};
-        st = desc->majorant(&ia, &out->majorant);
-    }
     if (st != DC_OK) shader_instance_destroy(out);
     return st;
 }

@@ -24,11 +24,10 @@ typedef struct shader_instance {
     void *instance;
     dc_host host;
     float lower[3], upper[3]; /* object-space bounds */
-    float majorant;           /* 0 if the shader has none */
 } shader_instance;
 
 /*! shader_instance_create() : run desc->init() with the defaults overridden
- *  by settings, then query bounds and majorant. @return DC_OK or the init
+ *  by settings, then query its bounds. @return DC_OK or the init
  *  failure (its message on stderr). */
 dc_status shader_instance_create(const dc_shader_desc *desc, const char *const *settings, int count,
                                  shader_instance *out);

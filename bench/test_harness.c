@@ -2,10 +2,12 @@
  * test_harness.c - the benchmark's own parts checked against closed forms,
  * so that its figures measure the library and not a mistake of the harness:
  * light sampling (sphere, point and spot lights; the pdf lights_pdf gives
- * against the one lights_sample draws with), film stratification, delta
- * tracking, exact step counts of the test medium, the reference-noise
- * correction of the RMSE, the timing shim and the counting allocator. (make check-bench; the benchmark
- * itself is `make bench` and never part of `make check`.)
+ * against the one lights_sample draws with), film stratification, the
+ * renderer's paths of all orders (roulette and the cap; the library's own
+ * free flight is tested in tests/test_free_flight.c), exact step counts of
+ * the test medium, the reference-noise correction of the RMSE, the timing
+ * shim and the counting allocator. (make check-bench; the benchmark itself
+ * is `make bench` and never part of `make check`.)
  */
 #include <math.h>
 #include <setjmp.h>
@@ -20,7 +22,6 @@
 #include "counting_allocator.h"
 #include "dense_shader.h"
 #include "film_samples.h"
-#include "free_flight.h"
 #include "image.h"
 #include "lights.h"
 #include "render.h"
@@ -306,32 +307,62 @@ static void test_film_samples_stratified(void **state)
     }
 }
 
-/* Delta tracking through a homogeneous box: escape probability exp(-s L),
- * weight albedo, and the mean depth of a collision given one. */
-static void test_free_flight_homogeneous(void **state)
+/* All orders of scattering in an emitting homogeneous medium (sigma_s 6,
+ * sigma_a 2, emission Le 1 per unit length), seen from its centre: the
+ * radiance of paths with up to K bounces is (Le / sigma_t) sum_{k<=K} a^k
+ * (albedo a, whatever the phase function), Le / sigma_a for all orders.
+ * The box reaches 32 optical depths from the centre, so what leaks out is
+ * far below the test's noise. Both path continuations (the decoupled
+ * record, and free flight for the unbiased estimator) must agree with it:
+ * with the hard cap alone, and ended by Russian roulette (whose
+ * unbiasedness this checks), with the cap at 64 bounces (a^65 < 1e-8). */
+static void test_paths_all_orders(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 2.0f, 0.75f, 0.0f, 0, NULL, 1, 0.0f};
-    assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
-    free_flight_scratch *scratch = free_flight_scratch_create();
-    assert_non_null(scratch);
-    const int n = 100000;
-    int hits = 0;
-    double depth = 0.0;
-    for (int i = 0; i < n; ++i) {
-        dc_ray r = {{0.2f, -0.3f, -3.0f}, {0, 0, 1}, 0.0f, INFINITY, 0.0f, (uint64_t)i * 7919u + 1};
-        free_flight_hit h;
-        if (!free_flight_sample(&sc.own, &r, scratch, &h)) continue;
-        ++hits;
-        depth += h.t - 2.0; /* the box starts at t = 2 */
-        for (int c = 0; c < 3; ++c) assert_true(fabs(h.weight[c] - 0.75f) < 1e-6f);
+    memset(&sc, 0, sizeof sc);
+    assert_int_equal(dc_context_create(NULL, &sc.ctx), DC_OK);
+    dc_volume *vol = NULL;
+    assert_int_equal(dc_volume_create(sc.ctx, "homogeneous", &vol), DC_OK);
+    const float ss[3] = {6, 6, 6}, sa[3] = {2, 2, 2}, le[3] = {1, 1, 1};
+    const float lo[3] = {-4, -4, -4}, hi[3] = {4, 4, 4};
+    assert_int_equal(dc_volume_set_color(vol, "sigma_s", ss), DC_OK);
+    assert_int_equal(dc_volume_set_color(vol, "sigma_a", sa), DC_OK);
+    assert_int_equal(dc_volume_set_color(vol, "emission", le), DC_OK);
+    assert_int_equal(dc_volume_set_float(vol, "g", 0.5f), DC_OK);
+    assert_int_equal(dc_volume_set_vector(vol, "lower", lo), DC_OK);
+    assert_int_equal(dc_volume_set_vector(vol, "upper", hi), DC_OK);
+    assert_int_equal(dc_context_commit(sc.ctx), DC_OK); /* no lights: emission only */
+    renderer r;
+    assert_int_equal(renderer_create(&r, &sc, 1), DC_OK);
+    static const struct {
+        dc_estimator est;
+        int max_bounces, roulette_depth;
+    } runs[] = {{DC_ESTIMATOR_DECOUPLED, 2, 0},  {DC_ESTIMATOR_REFERENCE, 2, 0},
+                {DC_ESTIMATOR_DECOUPLED, 64, 1}, {DC_ESTIMATOR_REFERENCE, 64, 1},
+                {DC_ESTIMATOR_DECOUPLED, 64, 3}};
+    const double a = 0.75, sigma_t = 8.0;
+    const dc_ray ray = {{0.0f, 0.0f, 0.0f}, {0.3f, -0.2f, 1.0f}, 0.0f, INFINITY, 0.0f, 1};
+    for (size_t i = 0; i < sizeof runs / sizeof runs[0]; ++i) {
+        render_settings rs;
+        render_settings_init(&rs);
+        rs.estimator = runs[i].est;
+        rs.max_bounces = runs[i].max_bounces;
+        rs.roulette_depth = runs[i].roulette_depth;
+        rs.indirect_rate = 0.5f;
+        double exact = 0.0;
+        for (int k = 0; k <= rs.max_bounces; ++k) exact += pow(a, k) / sigma_t;
+        double mean, se;
+        ray_mean(&r, &rs, &ray, 40000, &mean, &se);
+        print_message("%s, cap %d, roulette from %d: %.5f +- %.5f, closed form %.5f\n",
+                      rs.estimator == DC_ESTIMATOR_REFERENCE ? "free flight" : "record", rs.max_bounces,
+                      rs.roulette_depth, mean, se, exact);
+        /* Without roulette the record's paths are exact here (every weight
+         * is the albedo), hence the small absolute tolerance. */
+        assert_true(se < 0.01 * exact);
+        assert_true(fabs(mean - exact) < 4.0 * se + 1e-5 * exact);
     }
-    const double s = 2.0, Lz = 2.0, p = 1.0 - exp(-s * Lz);
-    const double mean = 1.0 / s - Lz * exp(-s * Lz) / p;
-    assert_true(fabs((double)hits / n - p) < 4.0 * sqrt(p * (1 - p) / n));
-    assert_true(fabs(depth / hits / mean - 1.0) < 0.01);
-    free_flight_scratch_destroy(scratch);
+    renderer_destroy(&r);
     scene_destroy(&sc);
 }
 
@@ -468,7 +499,7 @@ int main(void)
         cmocka_unit_test(test_sphere_light_irradiance), cmocka_unit_test(test_light_choice_unbiased),
         cmocka_unit_test(test_spot_light),              cmocka_unit_test(test_light_pdf_matches_sample),
         cmocka_unit_test(test_renderer_variants_agree),
-        cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_free_flight_homogeneous),
+        cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_paths_all_orders),
         cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_rmse_correction),
         cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_time_to_level),
     };
