@@ -41,7 +41,8 @@ static void cache_key(const regime *g, const scene *sc, double ref_noise, double
     digest(&h, sc->lights.lights, (size_t)sc->lights.count * sizeof sc->lights.lights[0]);
     digest(&h, sc->lower, sizeof sc->lower);
     digest(&h, sc->upper, sizeof sc->upper);
-    const int film[6] = {g->width, g->height, g->pixel_center, g->max_bounces, (int)g->ref_L, REPLICAS};
+    const int film[8] = {g->width,       g->height, g->pixel_center,   g->max_bounces,
+                         g->roulette_depth, (int)g->ref_L, g->ref_unbiased, REPLICAS};
     digest(&h, film, sizeof film);
     const float rates[2] = {g->ref_rate, g->indirect_factor};
     digest(&h, rates, sizeof rates);
@@ -50,9 +51,9 @@ static void cache_key(const regime *g, const scene *sc, double ref_noise, double
     /* How render.c continues paths is part of a multiple-scattering image;
      * single scattering never reaches that code, so its keys stay. */
     if (g->max_bounces > 0) digest(&h, PATH_MODEL, sizeof PATH_MODEL);
-    snprintf(key, size, "%s %dx%d ref_rate=%g L=%u bounces=%d noise=%g/%g digest=%016llx", g->name, g->width,
-             g->height, (double)g->ref_rate, (unsigned)g->ref_L, g->max_bounces, ref_noise, check_noise,
-             (unsigned long long)h);
+    snprintf(key, size, "%s %dx%d %s ref_rate=%g L=%u bounces=%d roulette=%d noise=%g/%g digest=%016llx", g->name,
+             g->width, g->height, g->ref_unbiased ? "unbiased" : "decoupled", (double)g->ref_rate, (unsigned)g->ref_L,
+             g->max_bounces, g->roulette_depth, ref_noise, check_noise, (unsigned long long)h);
 }
 
 /* Render REPLICAS independent images with rs, adding samples until their
@@ -150,13 +151,16 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
         loaded = 0;
         render_settings rs;
         render_settings_init(&rs);
-        rs.estimator = DC_ESTIMATOR_DECOUPLED;
-        rs.step_rate = g->ref_rate;
-        rs.indirect_rate = g->ref_rate * g->indirect_factor;
-        rs.light_samples = g->ref_L;
-        rs.distance_sampling = g->ref_distance;
+        rs.estimator = g->ref_unbiased ? DC_ESTIMATOR_REFERENCE : DC_ESTIMATOR_DECOUPLED;
+        if (!g->ref_unbiased) {
+            rs.step_rate = g->ref_rate;
+            rs.indirect_rate = g->ref_rate * g->indirect_factor;
+            rs.light_samples = g->ref_L;
+            rs.distance_sampling = g->ref_distance;
+        }
         rs.pixel_center = g->pixel_center;
         rs.max_bounces = g->max_bounces;
+        rs.roulette_depth = g->roulette_depth;
         if (!build(g, sc, opt->threads, &rs, REF_SEED, ref_noise, REF_MAX_SECONDS, "reference", &gt->ref,
                    &gt->ref_seconds))
             return 0;
@@ -164,7 +168,13 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
         save_seconds(ipath, gt->ref_seconds);
     }
 
-    /* The unbiased check. */
+    /* The unbiased check, unless the reference is unbiased itself. */
+    gt->has_check = !g->ref_unbiased;
+    if (!gt->has_check) {
+        gt->cached = loaded;
+        gt->ref_noise = image_noise(&gt->ref);
+        return 1;
+    }
     snprintf(path, sizeof path, "%s/check_%s%s.bin", opt->paths.out_dir, g->name, suffix);
     info_path(opt, g, "check", ipath, sizeof ipath);
     if (image_load(&gt->check, path, key, g->width, g->height) && gt->check.var_mean) {
@@ -176,6 +186,7 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
         rs.estimator = DC_ESTIMATOR_REFERENCE;
         rs.pixel_center = g->pixel_center;
         rs.max_bounces = g->max_bounces;
+        rs.roulette_depth = g->roulette_depth;
         if (!build(g, sc, opt->threads, &rs, CHECK_SEED, check_noise, CHECK_MAX_SECONDS, "unbiased check",
                    &gt->check, &gt->check_seconds))
             return 0;

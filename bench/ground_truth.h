@@ -8,6 +8,9 @@
  * it alone would take hours). Its bias is then measured against the
  * unbiased estimator (DC_ESTIMATOR_REFERENCE; its paths continue by the
  * library's free flight, dc_free_flight), run to a noise of about 1%.
+ * A regime may take the unbiased estimator as its reference instead
+ * (ref_unbiased: multiple scattering, where it is affordable), which then
+ * needs no check.
  * Both are rendered as independent replicas, whose spread gives an honest
  * noise figure even though samples inside a replica are stratified.
  * Both are cached under the output folder, keyed by every number that
@@ -23,7 +26,8 @@
 
 typedef struct ground_truth {
     image ref;            /* what every estimate is scored against */
-    image check;          /* the unbiased estimator */
+    image check;          /* the unbiased estimator (when has_check) */
+    int has_check;        /* 0 when the reference is the unbiased estimator itself */
     double ref_noise, check_noise; /* relative standard errors */
     double mean_bias;     /* (mean(ref) - mean(check)) / mean(check) */
     double mean_bias_error; /* standard error of mean_bias */

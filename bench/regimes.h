@@ -20,11 +20,14 @@ typedef struct regime {
     int pixel_center;   /* camera rays through pixel centres only */
     uint32_t min_rpp;   /* camera rays per pixel: the first checkpoint */
     int fixed_rpp;      /* rays per pixel may not grow (regime a) */
-    int max_bounces;
+    int max_bounces;    /* scattering events after the first: a hard cap when roulette_depth > 0 */
+    int roulette_depth; /* paths end by Russian roulette from this many bounces on (0: never) */
     float indirect_factor; /* step rate of secondary segments / camera step rate */
     /* The reference: decoupled marching at a fine step with many light
      * samples, run until its noise is below ref_noise; its bias is checked
-     * against the unbiased estimator run to check_noise. */
+     * against the unbiased estimator run to check_noise. With ref_unbiased
+     * the reference is the unbiased estimator itself, run to ref_noise
+     * (ref_rate and ref_L unused, no check: nothing to check it for). */
     float ref_rate;
     uint32_t ref_L;
     double ref_noise, check_noise;
@@ -41,6 +44,7 @@ typedef struct regime {
     /* The reference's distance technique (regime e: equiangular MIS, which
      * is unbiased like sigma_s T and far less noisy next to its lamps). */
     dc_distance_sampling ref_distance;
+    int ref_unbiased;
 } regime;
 
 /*! regime_find() : the regime with this id, or NULL. */

@@ -94,6 +94,7 @@ static void add_chains(const bench_options *opt, const regime *g, int est, sweep
     rs.estimator = est_kind[est];
     rs.pixel_center = g->pixel_center;
     rs.max_bounces = g->max_bounces;
+    rs.roulette_depth = g->roulette_depth;
     if (est == EST_GUIDED) {
         rs.guide_points = (uint32_t)opt->guide_points;
         rs.guide_step_rate = opt->guide_rate;
@@ -188,6 +189,68 @@ static int faster(const level_time *a, const level_time *b)
     return a->seconds < b->seconds;
 }
 
+/* The cost and the variance of one path (a camera sample with all its
+ * bounces) of a configuration: rpp samples of every pixel rendered once
+ * more, on one thread. The variance is that of one sample's estimate
+ * around its pixel's mean, averaged over pixels and channels and divided
+ * by the squared mean of the reference: for independent samples, noise
+ * alone gives a relative RMSE^2 of variance / rpp (the film's strata make
+ * it a little less). */
+static int measure_paths(const regime *g, const scene *sc, const render_settings *rs, const image *ref,
+                         uint32_t rpp, double *cost_us, double *variance)
+{
+    renderer r;
+    image img;
+    if (renderer_create(&r, sc, 1) != DC_OK) return 0;
+    int ok = image_create(&img, g->width, g->height);
+    ok = ok && render_pass(&r, rs, 0x7061746873ull /* "paths" */, 0, rpp, &img) == DC_OK;
+    if (ok) {
+        const size_t n = (size_t)g->width * (size_t)g->height * 3;
+        double sum = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+            const double m = img.sum[i] / rpp;
+            sum += (img.sum2[i] / rpp - m * m) * rpp / (rpp - 1.0);
+        }
+        const double mean = image_mean(ref);
+        *variance = sum / (double)n / (mean * mean);
+        *cost_us = 1e6 * r.cpu_seconds / ((double)g->width * g->height * rpp);
+    }
+    image_destroy(&img);
+    renderer_destroy(&r);
+    return ok;
+}
+
+/* The plain decoupled sweep's configuration that reached 3% first: its
+ * time, and the cost and variance of one of its paths (regime c's go on
+ * the summary line). */
+static int report_paths(const regime *g, const scene *sc, const image *ref, const sweep *plain, results *res)
+{
+    const level_time *t = &plain->best[1];
+    if (t->chain < 0) return 1;
+    render_settings rs = plain->chains[t->chain].rs;
+    rs.light_samples = t->L;
+    const uint32_t rpp = g->fixed_rpp ? 16 : 4 * g->min_rpp;
+    double cost_us, variance;
+    if (!measure_paths(g, sc, &rs, ref, rpp, &cost_us, &variance)) return 0;
+    printf(" 3%%  decoupled: %s%.0f CPU ms (rate %g, L %u); one path: %.1f CPU us, relative variance %.3g\n",
+           t->extrapolated ? "~" : "", 1e3 * t->seconds, (double)rs.step_rate, (unsigned)rs.light_samples, cost_us,
+           variance);
+    row_key k = row_key_empty("equal_error", g->name, "decoupled");
+    k.step_rate = rs.step_rate;
+    k.jitter = jitter_name(rs.jitter);
+    k.L = rs.light_samples;
+    k.rpp = rpp;
+    results_row(res, &k, "cost_per_path_us", cost_us);
+    results_row(res, &k, "variance_per_path", variance);
+    if (g->id == 'c') {
+        results_summary(res, "ms_cpu_to_3pct", 1e3 * t->seconds);
+        results_summary(res, "cost_per_path_us", cost_us);
+        results_summary(res, "variance_per_path", variance);
+        if (t->extrapolated) results_note_extrapolated(res, "ms_cpu_to_3pct");
+    }
+    return 1;
+}
+
 static int run_regime(const bench_options *opt, results *res, const regime *g)
 {
     static scene sc;
@@ -207,21 +270,30 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
 
     ground_truth gt;
     if (!ground_truth_get(opt, g, &sc, &gt)) goto fail;
-    printf("reference: decoupled at step rate %g, L %u, %llu rays per pixel: noise %.2f%% (%s; built in %.0f s)\n",
-           (double)g->ref_rate, (unsigned)g->ref_L, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
-           gt.cached ? "cached" : "new", gt.ref_seconds);
-    printf("unbiased check (tracking, %llu rays per pixel, noise %.2f%%, built in %.0f s): mean differs by "
-           "%+.2f%% +- %.2f%%, RMS difference beyond noise %.2f%%\n",
-           (unsigned long long)gt.check.samples, 100 * gt.check_noise, gt.check_seconds, 100 * gt.mean_bias,
-           100 * gt.mean_bias_error, 100 * gt.rms_bias);
+    if (g->ref_unbiased)
+        printf("reference: unbiased (tracking, paths by free flight, roulette from bounce %d, at most %d), %llu rays "
+               "per pixel: noise %.2f%% (%s; built in %.0f s)\n",
+               g->roulette_depth, g->max_bounces, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
+               gt.cached ? "cached" : "new", gt.ref_seconds);
+    else
+        printf("reference: decoupled at step rate %g, L %u, %llu rays per pixel: noise %.2f%% (%s; built in %.0f s)\n",
+               (double)g->ref_rate, (unsigned)g->ref_L, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
+               gt.cached ? "cached" : "new", gt.ref_seconds);
+    if (gt.has_check)
+        printf("unbiased check (tracking, %llu rays per pixel, noise %.2f%%, built in %.0f s): mean differs by "
+               "%+.2f%% +- %.2f%%, RMS difference beyond noise %.2f%%\n",
+               (unsigned long long)gt.check.samples, 100 * gt.check_noise, gt.check_seconds, 100 * gt.mean_bias,
+               100 * gt.mean_bias_error, 100 * gt.rms_bias);
     results_row(res, &mk, "reference_noise", gt.ref_noise);
     results_row(res, &mk, "reference_rpp", (double)gt.ref.samples);
     results_row(res, &mk, "reference_build_s", gt.ref_seconds);
-    results_row(res, &mk, "check_noise", gt.check_noise);
-    results_row(res, &mk, "check_build_s", gt.check_seconds);
-    results_row(res, &mk, "reference_mean_bias", gt.mean_bias);
-    results_row(res, &mk, "reference_mean_bias_error", gt.mean_bias_error);
-    results_row(res, &mk, "reference_rms_bias", gt.rms_bias);
+    if (gt.has_check) {
+        results_row(res, &mk, "check_noise", gt.check_noise);
+        results_row(res, &mk, "check_build_s", gt.check_seconds);
+        results_row(res, &mk, "reference_mean_bias", gt.mean_bias);
+        results_row(res, &mk, "reference_mean_bias_error", gt.mean_bias_error);
+        results_row(res, &mk, "reference_rms_bias", gt.rms_bias);
+    }
 
     static sweep sweeps[EST_COUNT];
     for (int e = 0; e < EST_COUNT; ++e) {
@@ -325,6 +397,10 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
                 results_note_extrapolated(res, metric);
             }
         }
+    }
+    if (runs_sweep(opt, &sc, EST_DECOUPLED) && !report_paths(g, &sc, &gt.ref, &sweeps[EST_DECOUPLED], res)) {
+        ground_truth_destroy(&gt);
+        goto fail;
     }
     ground_truth_destroy(&gt);
     scene_destroy(&sc);
