@@ -136,8 +136,8 @@ static void next_ray(dc_ray *ray, const float org[3], const float dir[3])
 /* An indirect vertex of the unbiased estimator: the first real collision
  * by free flight, its emission (collision estimator, Le / sigma_t) and, at
  * a scattering one, one light sample; then the next direction from the
- * phase function there. Returns 1 with *ray and throughput moved on when
- * the path continues. */
+ * phase function there. Sets *goes_on, with *ray and throughput moved on,
+ * when the path continues. */
 static dc_status free_flight_vertex(const scene *sc, dc_segments *seg, const render_settings *rs,
                                     const dc_estimate_options *indirect, int bounce, dc_ray *ray,
                                     float throughput[3], float radiance[3], int *goes_on)
