@@ -9,9 +9,9 @@
 #   make bench BENCH_BASE=no       without the multiple-scattering comparison against
 #                                  dcrender at the base commit (built from git)
 #   make check-bench               the harness's own parts against closed forms
-#                                  (light sampling, film strata, delta tracking, step
-#                                  counts, RMSE correction, timing shim, dense copy);
-#                                  part of `make check`
+#                                  (light sampling, film strata, paths of all orders,
+#                                  step counts, RMSE correction, timing shim, dense
+#                                  copy); part of `make check`
 #
 # The benchmark itself is not part of `make check`. The harness links its own copy of the library,
 # compiled from $(BENCH_LIB_DIR) with $(BENCH_OPT) into $(BUILD)/bench/; the
