@@ -1,7 +1,7 @@
 /*
- * dcbench.c - the performance harness of the decoupled library: five
+ * dcbench.c - the performance harness of the decoupled library: six
  * sections (scaling in N, equal error, integrator overhead, batched
- * evaluation, threads), a table on stdout, results.csv in the output
+ * evaluation, threads, grid lookups against a dense copy), a table on stdout, results.csv in the output
  * folder, and a last line of stdout that sums it all up:
  *   bench: N=100 L=1 points_ratio_dense=... threads2=...
  */
@@ -20,17 +20,21 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: dcbench --data DIR --plugins DIR --out DIR [options]\n"
             "  --data DIR       folder holding vdb/wdas_cloud_sixteenth.vdb and vdb/smoke.vdb\n"
-            "  --plugins DIR    folder holding vdb.so\n"
+            "  --plugins DIR    folder holding vdb.so and noise.so\n"
             "  --out DIR        results.csv, cached references, scratch files\n"
             "  --dcrender FILE  the host renderer, for the threads section (optional)\n"
-            "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads\n"
-            "  --regimes IDS    equal-error regimes to run (default abcd)\n"
+            "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads,\n"
+            "                   dense_copy\n"
+            "  --regimes IDS    equal-error regimes to run (default abcde)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
             "  --guide-points K light-guide points of the guided decoupled sweep (default 16;\n"
             "                   0 sweeps the plain sigma_s T pdf only)\n"
             "  --estimators LIST equal-error sweeps to run, a comma-separated subset of\n"
-            "                   decoupled,decoupled_guided,brute_force,tracking (default all;\n"
-            "                   speed-ups need brute_force)\n"
+            "                   decoupled,decoupled_equiangular,decoupled_mis,decoupled_guided,\n"
+            "                   brute_force,tracking (default all but decoupled_mis, which\n"
+            "                   runs only when named and where a regime has a sphere light;\n"
+            "                   speed-ups need brute_force, the equiangular ratio decoupled\n"
+            "                   and decoupled_equiangular)\n"
             "  --guide-rate R   step rate of the guide's shadow rays relative to the shadow\n"
             "                   step rate, (0, 1] (default 0.25)\n"
             "  --quick          smaller sweeps: checks the harness, not the library\n");
@@ -51,7 +55,7 @@ int main(int argc, char **argv)
     bench_options opt;
     memset(&opt, 0, sizeof opt);
     opt.threads = 2;
-    opt.regimes = "abcd";
+    opt.regimes = "abcde";
     opt.guide_points = 16;
     opt.guide_rate = 0.25f;
     const char *sections = NULL;
@@ -103,7 +107,7 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads"};
+    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads", "dense_copy"};
     if (sections) {
         char copy[256];
         snprintf(copy, sizeof copy, "%s", sections);
@@ -134,6 +138,7 @@ int main(int argc, char **argv)
     if (wants(sections, "overhead")) bad |= section_overhead(&opt, &res);
     if (wants(sections, "batching")) bad |= section_batching(&opt, &res);
     if (wants(sections, "threads")) bad |= section_threads(&opt, &res);
+    if (wants(sections, "dense_copy")) bad |= section_dense_copy(&opt, &res);
     results_close(&res);
     fprintf(stderr, "dcbench: %.0f s; results in %s\n", clock_wall() - t0, csv);
     if (bad) fprintf(stderr, "dcbench: some sections failed (see above)\n");

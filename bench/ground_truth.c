@@ -14,6 +14,8 @@
 #define CHECK_SEED 0x63686b0000000000ull /* "chk" */
 #define REF_MAX_SECONDS 3600.0
 #define CHECK_MAX_SECONDS 900.0
+/* Names the way render.c continues paths; change it when that changes. */
+#define PATH_MODEL "dc_bounce_sample; indirect rays L 1; unbiased: free flight + dc_direct_light"
 
 /* FNV-1a over the bytes of a value. */
 static void digest(uint64_t *h, const void *data, size_t size)
@@ -33,18 +35,25 @@ static void cache_key(const regime *g, const scene *sc, double ref_noise, double
     digest(&h, &m->density, sizeof m->density);
     digest(&h, &m->albedo, sizeof m->albedo);
     digest(&h, &m->g, sizeof m->g);
+    digest(&h, &m->fog, sizeof m->fog);
     digest(&h, &sc->cam, sizeof sc->cam);
     digest(&h, &sc->lights.count, sizeof sc->lights.count);
     digest(&h, sc->lights.lights, (size_t)sc->lights.count * sizeof sc->lights.lights[0]);
     digest(&h, sc->lower, sizeof sc->lower);
     digest(&h, sc->upper, sizeof sc->upper);
-    const int film[6] = {g->width, g->height, g->pixel_center, g->max_bounces, (int)g->ref_L, REPLICAS};
+    const int film[8] = {g->width,       g->height, g->pixel_center,   g->max_bounces,
+                         g->roulette_depth, (int)g->ref_L, g->ref_unbiased, REPLICAS};
     digest(&h, film, sizeof film);
     const float rates[2] = {g->ref_rate, g->indirect_factor};
     digest(&h, rates, sizeof rates);
-    snprintf(key, size, "%s %dx%d ref_rate=%g L=%u bounces=%d noise=%g/%g digest=%016llx", g->name, g->width,
-             g->height, (double)g->ref_rate, (unsigned)g->ref_L, g->max_bounces, ref_noise, check_noise,
-             (unsigned long long)h);
+    const int technique = (int)g->ref_distance;
+    digest(&h, &technique, sizeof technique);
+    /* How render.c continues paths is part of a multiple-scattering image;
+     * single scattering never reaches that code, so its keys stay. */
+    if (g->max_bounces > 0) digest(&h, PATH_MODEL, sizeof PATH_MODEL);
+    snprintf(key, size, "%s %dx%d %s ref_rate=%g L=%u bounces=%d roulette=%d noise=%g/%g digest=%016llx", g->name,
+             g->width, g->height, g->ref_unbiased ? "unbiased" : "decoupled", (double)g->ref_rate, (unsigned)g->ref_L,
+             g->max_bounces, g->roulette_depth, ref_noise, check_noise, (unsigned long long)h);
 }
 
 /* Render REPLICAS independent images with rs, adding samples until their
@@ -82,22 +91,28 @@ static int build(const regime *g, const scene *sc, int threads, const render_set
     return ok;
 }
 
-static void compare(ground_truth *gt)
+void ground_truth_compare(ground_truth *gt)
 {
     const image *a = &gt->ref, *b = &gt->check;
     const size_t n = (size_t)a->width * (size_t)a->height * 3;
-    double ms = 0.0, var_b = 0.0, var_a = 0.0;
+    double ms = 0.0, var_b = 0.0, var_a = 0.0, excess2 = 0.0;
     for (size_t i = 0; i < n; ++i) {
         const double d = a->sum[i] / (double)a->samples - b->sum[i] / (double)b->samples;
+        const double excess = d * d - a->var_mean[i] - b->var_mean[i]; /* the squared bias, per value */
         ms += d * d;
         var_a += a->var_mean[i];
         var_b += b->var_mean[i];
+        excess2 += excess * excess;
     }
     const double ma = image_mean(a), mb = image_mean(b);
     gt->mean_bias = (ma - mb) / mb;
     gt->mean_bias_error = sqrt(var_a + var_b) / (double)n / mb;
     const double resid = ms / (double)n - (var_a + var_b) / (double)n;
     gt->rms_bias = resid > 0.0 ? sqrt(resid) / ma : 0.0;
+    /* The standard error of resid, from the spread of the per-value excesses. */
+    const double spread = excess2 / (double)n - resid * resid;
+    const double bound = resid + 2.0 * sqrt((spread > 0.0 ? spread : 0.0) / (double)n);
+    gt->rms_bias_bound = bound > 0.0 ? sqrt(bound) / ma : 0.0;
 }
 
 static void info_path(const bench_options *opt, const regime *g, const char *what, char *out, size_t size)
@@ -142,12 +157,16 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
         loaded = 0;
         render_settings rs;
         render_settings_init(&rs);
-        rs.estimator = DC_ESTIMATOR_DECOUPLED;
-        rs.step_rate = g->ref_rate;
-        rs.indirect_rate = g->ref_rate * g->indirect_factor;
-        rs.light_samples = g->ref_L;
+        rs.estimator = g->ref_unbiased ? DC_ESTIMATOR_REFERENCE : DC_ESTIMATOR_DECOUPLED;
+        if (!g->ref_unbiased) {
+            rs.step_rate = g->ref_rate;
+            rs.indirect_rate = g->ref_rate * g->indirect_factor;
+            rs.light_samples = g->ref_L;
+            rs.distance_sampling = g->ref_distance;
+        }
         rs.pixel_center = g->pixel_center;
         rs.max_bounces = g->max_bounces;
+        rs.roulette_depth = g->roulette_depth;
         if (!build(g, sc, opt->threads, &rs, REF_SEED, ref_noise, REF_MAX_SECONDS, "reference", &gt->ref,
                    &gt->ref_seconds))
             return 0;
@@ -155,7 +174,13 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
         save_seconds(ipath, gt->ref_seconds);
     }
 
-    /* The unbiased check. */
+    /* The unbiased check, unless the reference is unbiased itself. */
+    gt->has_check = !g->ref_unbiased;
+    if (!gt->has_check) {
+        gt->cached = loaded;
+        gt->ref_noise = image_noise(&gt->ref);
+        return 1;
+    }
     snprintf(path, sizeof path, "%s/check_%s%s.bin", opt->paths.out_dir, g->name, suffix);
     info_path(opt, g, "check", ipath, sizeof ipath);
     if (image_load(&gt->check, path, key, g->width, g->height) && gt->check.var_mean) {
@@ -167,6 +192,7 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
         rs.estimator = DC_ESTIMATOR_REFERENCE;
         rs.pixel_center = g->pixel_center;
         rs.max_bounces = g->max_bounces;
+        rs.roulette_depth = g->roulette_depth;
         if (!build(g, sc, opt->threads, &rs, CHECK_SEED, check_noise, CHECK_MAX_SECONDS, "unbiased check",
                    &gt->check, &gt->check_seconds))
             return 0;
@@ -176,7 +202,7 @@ int ground_truth_get(const bench_options *opt, const regime *g, const scene *sc,
     gt->cached = loaded;
     gt->ref_noise = image_noise(&gt->ref);
     gt->check_noise = image_noise(&gt->check);
-    compare(gt);
+    ground_truth_compare(gt);
     return 1;
 }
 

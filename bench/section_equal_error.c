@@ -1,6 +1,6 @@
 /*
  * section_equal_error.c - the time each estimator needs to reach a relative
- * RMSE of 10%, 3% and 1% in four regimes, with the configuration that got
+ * RMSE of 10%, 3% and 1% in five regimes, with the configuration that got
  * there first, against a cached reference (ground_truth.h).
  *
  * Times are thread CPU seconds of single-threaded renders (opt->threads
@@ -19,13 +19,25 @@
 #include "sections.h"
 #include "sweep.h"
 
-/* Decoupled marching is swept twice, with the plain sigma_s T distance pdf
- * and with the light guide (dc_estimate_options.guide_points), each on a
- * budget of its own; the speed-up is that of the faster of the two. */
-enum { EST_DECOUPLED, EST_GUIDED, EST_BRUTE, EST_TRACKING, EST_COUNT };
-static const char *const est_names[EST_COUNT] = {"decoupled", "decoupled_guided", "brute_force", "tracking"};
+/* Decoupled marching is swept in several variants, each over the same grid
+ * and on a budget of its own, so that each is searched as well as the
+ * plain one: the plain sigma_s T distance pdf with light sampling alone
+ * (what earlier runs measured), equiangular distances combined with it by
+ * one-sample MIS (dc_estimate_options.distance_sampling), light sampling
+ * combined with phase sampling by MIS (light_pdf; only where a regime has
+ * a light that is not a delta light, and only on request), and the light
+ * guide (guide_points).
+ * The speed-up over brute force is that of the fastest variant. Brute
+ * force and tracking sample lights alone, as before. */
+enum { EST_DECOUPLED, EST_EQUIANGULAR, EST_MIS, EST_GUIDED, EST_BRUTE, EST_TRACKING, EST_COUNT };
+static const char *const est_names[EST_COUNT] = {"decoupled",        "decoupled_equiangular", "decoupled_mis",
+                                                 "decoupled_guided", "brute_force",           "tracking"};
+static const char *const est_short[EST_COUNT] = {"plain", "equiangular", "mis", "guided", "brute", "tracking"};
 static const dc_estimator est_kind[EST_COUNT] = {DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_DECOUPLED,
+                                                 DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_DECOUPLED,
                                                  DC_ESTIMATOR_BRUTE_FORCE, DC_ESTIMATOR_REFERENCE};
+
+static int is_decoupled(int e) { return e == EST_DECOUPLED || e == EST_EQUIANGULAR || e == EST_MIS || e == EST_GUIDED; }
 
 /* What the medium looks like to the camera at step rate 1. */
 typedef struct medium_facts {
@@ -82,10 +94,13 @@ static void add_chains(const bench_options *opt, const regime *g, int est, sweep
     rs.estimator = est_kind[est];
     rs.pixel_center = g->pixel_center;
     rs.max_bounces = g->max_bounces;
+    rs.roulette_depth = g->roulette_depth;
     if (est == EST_GUIDED) {
         rs.guide_points = (uint32_t)opt->guide_points;
         rs.guide_step_rate = opt->guide_rate;
     }
+    if (est == EST_EQUIANGULAR) rs.distance_sampling = DC_DISTANCE_EQUIANGULAR;
+    if (est == EST_MIS) rs.light_mis = 1;
     if (est == EST_TRACKING) {
         sweep_add(s, &rs, 0);
         return;
@@ -117,7 +132,7 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
         k.step_rate = c->rs.step_rate;
         k.jitter = jitter_name(c->rs.jitter);
     }
-    if (est == EST_DECOUPLED || est == EST_GUIDED) k.L = L;
+    if (is_decoupled(est)) k.L = L;
     k.rpp = rpp;
     return k;
 }
@@ -125,7 +140,7 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
 static void print_level(const regime *g, int est, const sweep *s, int l, const level_time *brute)
 {
     const level_time *t = &s->best[l];
-    printf("%4.0f%%  %-16s", 100.0 * sweep_levels[l], est_names[est]);
+    printf("%4.0f%%  %-21s", 100.0 * sweep_levels[l], est_names[est]);
     if (t->chain < 0 || !isfinite(t->seconds)) {
         printf(" %9s   (not reached: every configuration stopped on bias or budget)\n", "-");
         return;
@@ -133,7 +148,7 @@ static void print_level(const regime *g, int est, const sweep *s, int l, const l
     const chain *c = &s->chains[t->chain];
     printf(" %s%8.3g", t->extrapolated ? "~" : " ", t->seconds);
     if (est == EST_TRACKING) printf(" %6s %4s %-8s", "-", "-", "-");
-    else if (est == EST_DECOUPLED || est == EST_GUIDED) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
+    else if (is_decoupled(est)) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
     else printf(" %6g %4s %-8s", (double)c->rs.step_rate, "-", jitter_name(c->rs.jitter));
     printf(" %7.0f", g->fixed_rpp ? 1.0 : t->rpp);
     if (est != EST_BRUTE && brute->chain >= 0 && isfinite(brute->seconds))
@@ -150,6 +165,90 @@ static int wants_estimator(const bench_options *opt, int e)
     for (const char *p = opt->estimators; (p = strstr(p, name)); p += n)
         if ((p == opt->estimators || p[-1] == ',') && (p[n] == ',' || p[n] == '\0')) return 1;
     return 0;
+}
+
+/* Whether sweep e runs in this regime: the guided sweep needs guide
+ * points; the light/phase MIS sweep a light that is not a delta light, and
+ * it runs only when --estimators names it: the regimes' sphere lights are
+ * small (their light pdf is 10^2 to 10^4 times the phase function's), so
+ * the power heuristic gives light sampling a weight within 1e-4 of 1 and
+ * the sweep would repeat the plain one (docs/PERFORMANCE.md). */
+static int runs_sweep(const bench_options *opt, const scene *sc, int e)
+{
+    if (e == EST_GUIDED && opt->guide_points == 0) return 0;
+    if (e == EST_MIS && (!opt->estimators || !light_set_has_area(&sc->lights))) return 0;
+    return wants_estimator(opt, e);
+}
+
+/* a reached its level sooner than b (measured beats extrapolated). */
+static int faster(const level_time *a, const level_time *b)
+{
+    if (a->chain < 0) return 0;
+    if (b->chain < 0) return 1;
+    if (a->extrapolated != b->extrapolated) return a->extrapolated < b->extrapolated;
+    return a->seconds < b->seconds;
+}
+
+/* The cost and the variance of one path (a camera sample with all its
+ * bounces) of a configuration: rpp samples of every pixel rendered once
+ * more, on one thread. The variance is that of one sample's estimate
+ * around its pixel's mean, averaged over pixels and channels and divided
+ * by the squared mean of the reference: for independent samples, noise
+ * alone gives a relative RMSE^2 of variance / rpp (the film's strata make
+ * it a little less). */
+static int measure_paths(const regime *g, const scene *sc, const render_settings *rs, const image *ref,
+                         uint32_t rpp, double *cost_us, double *variance)
+{
+    renderer r;
+    image img;
+    if (renderer_create(&r, sc, 1) != DC_OK) return 0;
+    int ok = image_create(&img, g->width, g->height);
+    ok = ok && render_pass(&r, rs, 0x7061746873ull /* "paths" */, 0, rpp, &img) == DC_OK;
+    if (ok) {
+        const size_t n = (size_t)g->width * (size_t)g->height * 3;
+        double sum = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+            const double m = img.sum[i] / rpp;
+            sum += (img.sum2[i] / rpp - m * m) * rpp / (rpp - 1.0);
+        }
+        const double mean = image_mean(ref);
+        *variance = sum / (double)n / (mean * mean);
+        *cost_us = 1e6 * r.cpu_seconds / ((double)g->width * g->height * rpp);
+    }
+    image_destroy(&img);
+    renderer_destroy(&r);
+    return ok;
+}
+
+/* The plain decoupled sweep's configuration that reached 3% first: its
+ * time, and the cost and variance of one of its paths (regime c's go on
+ * the summary line). */
+static int report_paths(const regime *g, const scene *sc, const image *ref, const sweep *plain, results *res)
+{
+    const level_time *t = &plain->best[1];
+    if (t->chain < 0) return 1;
+    render_settings rs = plain->chains[t->chain].rs;
+    rs.light_samples = t->L;
+    const uint32_t rpp = g->fixed_rpp ? 16 : 4 * g->min_rpp;
+    double cost_us, variance;
+    if (!measure_paths(g, sc, &rs, ref, rpp, &cost_us, &variance)) return 0;
+    printf(" 3%%  decoupled: %s%.0f CPU ms (rate %g, L %u); one path: %.1f CPU us, relative variance %.3g\n",
+           t->extrapolated ? "~" : "", 1e3 * t->seconds, (double)rs.step_rate, (unsigned)rs.light_samples, cost_us,
+           variance);
+    row_key k = row_key_empty("equal_error", g->name, "decoupled");
+    k.step_rate = rs.step_rate;
+    k.jitter = jitter_name(rs.jitter);
+    k.L = rs.light_samples;
+    k.rpp = rpp;
+    results_row(res, &k, "cost_per_path_us", cost_us);
+    results_row(res, &k, "variance_per_path", variance);
+    if (g->id == 'c') {
+        results_summary(res, "ms_cpu_to_3pct", 1e3 * t->seconds);
+        results_summary(res, "cost_per_path_us", cost_us);
+        results_summary(res, "variance_per_path", variance);
+        if (t->extrapolated) results_note_extrapolated(res, "ms_cpu_to_3pct");
+    }
+    return 1;
 }
 
 static int run_regime(const bench_options *opt, results *res, const regime *g)
@@ -171,31 +270,40 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
 
     ground_truth gt;
     if (!ground_truth_get(opt, g, &sc, &gt)) goto fail;
-    printf("reference: decoupled at step rate %g, L %u, %llu rays per pixel: noise %.2f%% (%s; built in %.0f s)\n",
-           (double)g->ref_rate, (unsigned)g->ref_L, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
-           gt.cached ? "cached" : "new", gt.ref_seconds);
-    printf("unbiased check (tracking, %llu rays per pixel, noise %.2f%%, built in %.0f s): mean differs by "
-           "%+.2f%% +- %.2f%%, RMS difference beyond noise %.2f%%\n",
-           (unsigned long long)gt.check.samples, 100 * gt.check_noise, gt.check_seconds, 100 * gt.mean_bias,
-           100 * gt.mean_bias_error, 100 * gt.rms_bias);
+    if (g->ref_unbiased)
+        printf("reference: unbiased (tracking, paths by free flight, roulette from bounce %d, at most %d), %llu rays "
+               "per pixel: noise %.2f%% (%s; built in %.0f s)\n",
+               g->roulette_depth, g->max_bounces, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
+               gt.cached ? "cached" : "new", gt.ref_seconds);
+    else
+        printf("reference: decoupled at step rate %g, L %u, %llu rays per pixel: noise %.2f%% (%s; built in %.0f s)\n",
+               (double)g->ref_rate, (unsigned)g->ref_L, (unsigned long long)gt.ref.samples, 100 * gt.ref_noise,
+               gt.cached ? "cached" : "new", gt.ref_seconds);
+    if (gt.has_check)
+        printf("unbiased check (tracking, %llu rays per pixel, noise %.2f%%, built in %.0f s): mean differs by "
+               "%+.2f%% +- %.2f%%, RMS difference beyond noise %.2f%% (at most %.2f%%)\n",
+               (unsigned long long)gt.check.samples, 100 * gt.check_noise, gt.check_seconds, 100 * gt.mean_bias,
+               100 * gt.mean_bias_error, 100 * gt.rms_bias, 100 * gt.rms_bias_bound);
     results_row(res, &mk, "reference_noise", gt.ref_noise);
     results_row(res, &mk, "reference_rpp", (double)gt.ref.samples);
     results_row(res, &mk, "reference_build_s", gt.ref_seconds);
-    results_row(res, &mk, "check_noise", gt.check_noise);
-    results_row(res, &mk, "check_build_s", gt.check_seconds);
-    results_row(res, &mk, "reference_mean_bias", gt.mean_bias);
-    results_row(res, &mk, "reference_mean_bias_error", gt.mean_bias_error);
-    results_row(res, &mk, "reference_rms_bias", gt.rms_bias);
+    if (gt.has_check) {
+        results_row(res, &mk, "check_noise", gt.check_noise);
+        results_row(res, &mk, "check_build_s", gt.check_seconds);
+        results_row(res, &mk, "reference_mean_bias", gt.mean_bias);
+        results_row(res, &mk, "reference_mean_bias_error", gt.mean_bias_error);
+        results_row(res, &mk, "reference_rms_bias", gt.rms_bias);
+        results_row(res, &mk, "reference_rms_bias_bound", gt.rms_bias_bound);
+    }
 
     static sweep sweeps[EST_COUNT];
     for (int e = 0; e < EST_COUNT; ++e) {
         sweep *s = &sweeps[e];
-        if ((e == EST_GUIDED && opt->guide_points == 0) || !wants_estimator(opt, e)) {
-            memset(s, 0, sizeof *s);
+        memset(s, 0, sizeof *s);
+        if (!runs_sweep(opt, &sc, e)) {
             for (int l = 0; l < SWEEP_LEVELS; ++l) s->best[l] = (level_time){INFINITY, 0, -1, 0.0, 0};
             continue;
         }
-        memset(s, 0, sizeof *s);
         s->g = g;
         s->sc = &sc;
         s->ref = &gt.ref;
@@ -219,55 +327,99 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         fprintf(stderr, "dcbench: %s %s: %d configurations, %.1f CPU s\n", g->name, est_names[e], s->count,
                 s->spent);
     }
-    if (opt->guide_points > 0)
+    if (runs_sweep(opt, &sc, EST_GUIDED))
         printf("decoupled_guided: light guide of %d points, guide shadow rays at %g of the shadow step rate\n",
                opt->guide_points, (double)opt->guide_rate);
-    printf("level estimator           CPU s   rate    L jitter       rpp   brute/this\n");
+    printf("level estimator                CPU s   rate    L jitter       rpp   brute/this\n");
     for (int l = 0; l < SWEEP_LEVELS; ++l) {
+        const double pct = 100.0 * sweep_levels[l];
         for (int e = 0; e < EST_COUNT; ++e) {
-            if ((e == EST_GUIDED && opt->guide_points == 0) || !wants_estimator(opt, e)) continue;
+            if (!runs_sweep(opt, &sc, e)) continue;
             print_level(g, e, &sweeps[e], l, &sweeps[EST_BRUTE].best[l]);
             const level_time *t = &sweeps[e].best[l];
             char metric[64];
-            snprintf(metric, sizeof metric, "time_to_%.0fpct", 100 * sweep_levels[l]);
+            snprintf(metric, sizeof metric, "time_to_%.0fpct", pct);
             if (t->chain >= 0) {
                 row_key key = chain_key(g, e, &sweeps[e].chains[t->chain], t->rpp, t->L);
                 results_row(res, &key, metric, t->seconds);
-                snprintf(metric, sizeof metric, "extrapolated_%.0fpct", 100 * sweep_levels[l]);
+                snprintf(metric, sizeof metric, "extrapolated_%.0fpct", pct);
                 results_row(res, &key, metric, t->extrapolated);
             }
         }
-        /* The faster of plain and guided decoupled marching (measured beats
-         * extrapolated). */
+        /* The fastest decoupled variant (measured beats extrapolated). */
         const level_time *b = &sweeps[EST_BRUTE].best[l], *d = &sweeps[EST_DECOUPLED].best[l];
-        const level_time *gd = &sweeps[EST_GUIDED].best[l];
-        int used_guide = 0;
-        if (gd->chain >= 0 &&
-            (d->chain < 0 || (gd->extrapolated < d->extrapolated) ||
-             (gd->extrapolated == d->extrapolated && gd->seconds < d->seconds))) {
-            d = gd;
-            used_guide = 1;
-        }
+        int best = EST_DECOUPLED;
+        for (int e = EST_EQUIANGULAR; e <= EST_GUIDED; ++e)
+            if (faster(&sweeps[e].best[l], d)) {
+                d = &sweeps[e].best[l];
+                best = e;
+            }
         const double speedup = b->chain >= 0 && d->chain >= 0 ? b->seconds / d->seconds : NAN;
         if (d->chain >= 0)
-            printf("%4.0f%%  best decoupled: %s (%s%.3g s)%s\n", 100.0 * sweep_levels[l],
-                   used_guide ? "guided" : "plain", d->extrapolated ? "~" : "", d->seconds,
-                   isfinite(speedup) ? "" : ", brute force not reached");
+            printf("%4.0f%%  best decoupled: %s (%s%.3g s)%s\n", pct, est_short[best], d->extrapolated ? "~" : "",
+                   d->seconds, isfinite(speedup) ? "" : ", brute force not reached");
         row_key sk = row_key_empty("equal_error", g->name, "decoupled");
         char metric[64];
-        snprintf(metric, sizeof metric, "speedup_%.0fpct", 100 * sweep_levels[l]);
+        snprintf(metric, sizeof metric, "speedup_%.0fpct", pct);
         results_row(res, &sk, metric, speedup);
-        snprintf(metric, sizeof metric, "guided_best_%.0fpct", 100 * sweep_levels[l]);
-        results_row(res, &sk, metric, used_guide);
-        const int want = (g->id == 'a' && l <= 1) || (g->id != 'a' && l == 1);
-        if (want) {
-            snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, 100 * sweep_levels[l]);
+        snprintf(metric, sizeof metric, "guided_best_%.0fpct", pct);
+        results_row(res, &sk, metric, best == EST_GUIDED);
+        snprintf(metric, sizeof metric, "best_variant_%.0fpct", pct);
+        results_row(res, &sk, metric, best);
+        /* Each technique against the plain sweep (time of plain / time of
+         * the variant: above 1, the variant is faster). */
+        const level_time *plain = &sweeps[EST_DECOUPLED].best[l];
+        double vs_sigma = NAN;
+        for (int e = EST_EQUIANGULAR; e <= EST_MIS; ++e) {
+            const level_time *v = &sweeps[e].best[l];
+            if (!runs_sweep(opt, &sc, e) || plain->chain < 0 || v->chain < 0) continue;
+            const double ratio = plain->seconds / v->seconds;
+            const int guess = plain->extrapolated || v->extrapolated;
+            printf("%4.0f%%  %s against plain sigma_s T light sampling: %s%.2fx\n", pct,
+                   e == EST_EQUIANGULAR ? "equiangular MIS distances" : "light/phase MIS", guess ? "~" : "", ratio);
+            snprintf(metric, sizeof metric, "%s_vs_plain_%.0fpct", est_short[e], pct);
+            results_row(res, &sk, metric, ratio);
+            if (e == EST_EQUIANGULAR) vs_sigma = ratio;
+        }
+        /* A level the reference's own error may reach is no level: every
+         * image is scored against the reference, and none can get closer
+         * to it than that error. */
+        const int sound = gt.rms_bias_bound < sweep_levels[l];
+        if (!sound)
+            printf("%4.0f%%  the reference may be off by %.2f%% RMS: not good enough for this level, no speed-up "
+                   "is published\n",
+                   pct, 100 * gt.rms_bias_bound);
+        snprintf(metric, sizeof metric, "reference_sound_%.0fpct", pct);
+        results_row(res, &sk, metric, sound);
+        const int want = (g->id == 'a' && l <= 1) || (g->id != 'a' && l == 1) || (g->id == 'd' && l == 2);
+        if (want && !sound) {
+            snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, pct);
+            results_summary(res, metric, NAN);
+            snprintf(metric, sizeof metric, "%c_%.0fpct", g->id, pct);
+            results_note_unsound(res, metric);
+        } else if (want) {
+            snprintf(metric, sizeof metric, "speedup_%c_%.0fpct", g->id, pct);
             results_summary(res, metric, speedup);
             if (b->extrapolated || d->extrapolated) {
-                snprintf(metric, sizeof metric, "%c_%.0fpct", g->id, 100 * sweep_levels[l]);
+                snprintf(metric, sizeof metric, "%c_%.0fpct", g->id, pct);
                 results_note_extrapolated(res, metric);
             }
         }
+        if (l == 1 && runs_sweep(opt, &sc, EST_EQUIANGULAR) && runs_sweep(opt, &sc, EST_DECOUPLED)) {
+            snprintf(metric, sizeof metric, "speedup_%c_vs_sigma_%.0fpct", g->id, pct);
+            results_summary(res, metric, sound ? vs_sigma : NAN);
+            if (!sound) {
+                snprintf(metric, sizeof metric, "%c_vs_sigma_%.0fpct", g->id, pct);
+                results_note_unsound(res, metric);
+            } else if (sweeps[EST_DECOUPLED].best[l].extrapolated || sweeps[EST_EQUIANGULAR].best[l].extrapolated) {
+                snprintf(metric, sizeof metric, "%c_vs_sigma_%.0fpct", g->id, pct);
+                results_note_extrapolated(res, metric);
+            }
+        }
+    }
+    if (runs_sweep(opt, &sc, EST_DECOUPLED) && !report_paths(g, &sc, &gt.ref, &sweeps[EST_DECOUPLED], res)) {
+        ground_truth_destroy(&gt);
+        goto fail;
     }
     ground_truth_destroy(&gt);
     scene_destroy(&sc);
@@ -284,7 +436,7 @@ int section_equal_error(const bench_options *opt, results *res)
     for (const char *id = opt->regimes; *id; ++id) {
         const regime *g = regime_find(*id);
         if (!g) {
-            fprintf(stderr, "dcbench: no equal-error regime '%c' (they are a, b, c, d)\n", *id);
+            fprintf(stderr, "dcbench: no equal-error regime '%c' (they are a, b, c, d, e)\n", *id);
             return 1;
         }
         bad |= run_regime(opt, res, g);

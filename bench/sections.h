@@ -1,5 +1,5 @@
 /*
- * sections.h - the five parts of the benchmark. Each prints its table to
+ * sections.h - the six parts of the benchmark. Each prints its table to
  * stdout, writes its rows to results.csv and adds its figures to the
  * summary line. @return 0 on success, non-zero when it could not run.
  */
@@ -14,7 +14,7 @@ typedef struct bench_options {
     bench_paths paths;
     int quick;          /* smaller sweeps, for a fast check of the harness */
     int threads;        /* threads used to build references */
-    const char *regimes; /* equal-error regimes to run, e.g. "abcd" */
+    const char *regimes; /* equal-error regimes to run, e.g. "abcde" */
     int guide_points;    /* K of the guided decoupled sweep; 0 skips that sweep */
     float guide_rate;    /* its guide step rate (relative to the shadow step rate) */
     const char *estimators; /* equal-error sweeps to run (comma-separated names); NULL: all */
@@ -25,5 +25,6 @@ int section_equal_error(const bench_options *opt, results *res);
 int section_overhead(const bench_options *opt, results *res);
 int section_batching(const bench_options *opt, results *res);
 int section_threads(const bench_options *opt, results *res);
+int section_dense_copy(const bench_options *opt, results *res);
 
 #endif
