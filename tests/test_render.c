@@ -670,6 +670,33 @@ static void test_multiple_scattering_adds_light(void **state)
     }
 }
 
+/* Render the furnace of test_furnace (below) with the given film seed,
+ * samples per pixel and integrator keys, and check that every channel's
+ * image mean is 1 within its standard error. */
+static void check_furnace(const char *name, int seed, int samples, const char *integrator)
+{
+    char json[2048];
+    snprintf(json, sizeof json,
+             "{\"camera\": {\"position\": [0.1, -0.2, 0.05], \"look_at\": [1, 0.3, 0.2], \"fov\": 90},"
+             "\"film\": {\"width\": 48, \"height\": 48, \"seed\": %d, \"samples\": %d},"
+             "\"background\": 1,"
+             "\"integrator\": {%s},"
+             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
+             "  \"sigma_s\": [0.5, 1.0, 2.0], \"sigma_a\": 0, \"g\": 0.5}}]}",
+             seed, samples, integrator);
+    render_scene(name, json, NULL);
+    exr_image img;
+    read_render(name, &img);
+    pixel_stats st;
+    image_stats(&img, &st);
+    free(img.rgba);
+    for (int c = 0; c < 3; ++c) {
+        print_message("%s channel %d: %.5f +- %.5f (exact 1)\n", name, c, st.mean[c], st.stderr_[c]);
+        assert_true(st.stderr_[c] < 0.01);
+        assert_true(fabs(st.mean[c] - 1.0) < 5.0 * st.stderr_[c] + 2e-4);
+    }
+}
+
 /* The furnace test: a camera inside a box of non-absorbing medium under a
  * uniform background of radiance 1, no lights. Every path ends by escaping
  * and brings back exactly 1, whatever the (chromatic) coefficients and the
@@ -679,25 +706,7 @@ static void test_multiple_scattering_adds_light(void **state)
 static void test_furnace(void **state)
 {
     (void)state;
-    char json[2048];
-    snprintf(json, sizeof json,
-             "{\"camera\": {\"position\": [0.1, -0.2, 0.05], \"look_at\": [1, 0.3, 0.2], \"fov\": 90},"
-             "\"film\": {\"width\": 48, \"height\": 48, \"seed\": 3, \"samples\": 4},"
-             "\"background\": 1,"
-             "\"integrator\": {\"max_bounces\": 64, \"indirect_step_rate\": 1},"
-             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
-             "  \"sigma_s\": [0.5, 1.0, 2.0], \"sigma_a\": 0, \"g\": 0.5}}]}");
-    render_scene("furnace", json, NULL);
-    exr_image img;
-    read_render("furnace", &img);
-    pixel_stats st;
-    image_stats(&img, &st);
-    free(img.rgba);
-    for (int c = 0; c < 3; ++c) {
-        print_message("furnace channel %d: %.5f +- %.5f (exact 1)\n", c, st.mean[c], st.stderr_[c]);
-        assert_true(st.stderr_[c] < 0.01);
-        assert_true(fabs(st.mean[c] - 1.0) < 5.0 * st.stderr_[c] + 2e-4);
-    }
+    check_furnace("furnace", 3, 4, "\"max_bounces\": 64, \"indirect_step_rate\": 1");
 }
 
 /*==== A plane-parallel slab, order by order ==================================
@@ -849,26 +858,8 @@ static void test_slab_orders_with_roulette(void **state)
 static void test_furnace_free_flight(void **state)
 {
     (void)state;
-    char json[2048];
-    snprintf(json, sizeof json,
-             "{\"camera\": {\"position\": [0.1, -0.2, 0.05], \"look_at\": [1, 0.3, 0.2], \"fov\": 90},"
-             "\"film\": {\"width\": 48, \"height\": 48, \"seed\": 5, \"samples\": 4},"
-             "\"background\": 1,"
-             "\"integrator\": {\"max_bounces\": 1024, \"indirect_step_rate\": 1, \"free_flight_depth\": 1,"
-             "  \"roulette_depth\": 2},"
-             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
-             "  \"sigma_s\": [0.5, 1.0, 2.0], \"sigma_a\": 0, \"g\": 0.5}}]}");
-    render_scene("furnace_free_flight", json, NULL);
-    exr_image img;
-    read_render("furnace_free_flight", &img);
-    pixel_stats st;
-    image_stats(&img, &st);
-    free(img.rgba);
-    for (int c = 0; c < 3; ++c) {
-        print_message("free-flight furnace channel %d: %.5f +- %.5f (exact 1)\n", c, st.mean[c], st.stderr_[c]);
-        assert_true(st.stderr_[c] < 0.01);
-        assert_true(fabs(st.mean[c] - 1.0) < 5.0 * st.stderr_[c] + 2e-4);
-    }
+    check_furnace("furnace_free_flight", 5, 4,
+                  "\"max_bounces\": 1024, \"indirect_step_rate\": 1, \"free_flight_depth\": 1, \"roulette_depth\": 2");
 }
 
 /* The furnace again with four paths split from each camera ray's record
@@ -877,26 +868,8 @@ static void test_furnace_free_flight(void **state)
 static void test_furnace_split(void **state)
 {
     (void)state;
-    char json[2048];
-    snprintf(json, sizeof json,
-             "{\"camera\": {\"position\": [0.1, -0.2, 0.05], \"look_at\": [1, 0.3, 0.2], \"fov\": 90},"
-             "\"film\": {\"width\": 48, \"height\": 48, \"seed\": 7, \"samples\": 2},"
-             "\"background\": 1,"
-             "\"integrator\": {\"max_bounces\": 1024, \"indirect_step_rate\": 1, \"indirect_samples\": 4,"
-             "  \"roulette_depth\": 2},"
-             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
-             "  \"sigma_s\": [0.5, 1.0, 2.0], \"sigma_a\": 0, \"g\": 0.5}}]}");
-    render_scene("furnace_split", json, NULL);
-    exr_image img;
-    read_render("furnace_split", &img);
-    pixel_stats st;
-    image_stats(&img, &st);
-    free(img.rgba);
-    for (int c = 0; c < 3; ++c) {
-        print_message("split furnace channel %d: %.5f +- %.5f (exact 1)\n", c, st.mean[c], st.stderr_[c]);
-        assert_true(st.stderr_[c] < 0.01);
-        assert_true(fabs(st.mean[c] - 1.0) < 5.0 * st.stderr_[c] + 2e-4);
-    }
+    check_furnace("furnace_split", 7, 2,
+                  "\"max_bounces\": 1024, \"indirect_step_rate\": 1, \"indirect_samples\": 4, \"roulette_depth\": 2");
 }
 
 /* The furnace with the reference estimator: unbiased tracking on the camera
@@ -905,25 +878,8 @@ static void test_furnace_split(void **state)
 static void test_furnace_reference(void **state)
 {
     (void)state;
-    char json[2048];
-    snprintf(json, sizeof json,
-             "{\"camera\": {\"position\": [0.1, -0.2, 0.05], \"look_at\": [1, 0.3, 0.2], \"fov\": 90},"
-             "\"film\": {\"width\": 48, \"height\": 48, \"seed\": 11, \"samples\": 12},"
-             "\"background\": 1,"
-             "\"integrator\": {\"estimator\": \"reference\", \"max_bounces\": 1024, \"roulette_depth\": 2},"
-             "\"volumes\": [{\"shader\": \"homogeneous\", \"params\": {"
-             "  \"sigma_s\": [0.5, 1.0, 2.0], \"sigma_a\": 0, \"g\": 0.5}}]}");
-    render_scene("furnace_reference", json, NULL);
-    exr_image img;
-    read_render("furnace_reference", &img);
-    pixel_stats st;
-    image_stats(&img, &st);
-    free(img.rgba);
-    for (int c = 0; c < 3; ++c) {
-        print_message("reference furnace channel %d: %.5f +- %.5f (exact 1)\n", c, st.mean[c], st.stderr_[c]);
-        assert_true(st.stderr_[c] < 0.01);
-        assert_true(fabs(st.mean[c] - 1.0) < 5.0 * st.stderr_[c] + 2e-4);
-    }
+    check_furnace("furnace_reference", 11, 12,
+                  "\"estimator\": \"reference\", \"max_bounces\": 1024, \"roulette_depth\": 2");
 }
 
 /*==== Motion blur =========================================================*/
