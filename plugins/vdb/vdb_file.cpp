@@ -164,7 +164,9 @@ void walk_metadata(Cursor &c, int64_t file_size, const char *where)
             /* A blosc block is reserved at the size its own header claims
              * (DelayedLoadMetadata::readValue): it must be of the order of
              * what it holds, one byte per leaf for the masks, 8 for the
-             * sizes (padded by the writer). */
+             * sizes (padded by the writer). And blosc reads as many bytes
+             * as the header's compressed size says, from a buffer of the
+             * block's stored size: the one may not exceed the other. */
             auto blosc_block = [&](uint32_t bytes, uint64_t holds) {
                 unsigned char head[16];
                 if (bytes < sizeof head)
@@ -173,11 +175,16 @@ void walk_metadata(Cursor &c, int64_t file_size, const char *where)
                 Cursor h = d;
                 h.bytes(head, sizeof head, where);
                 const uint32_t nbytes = head[4] | head[5] << 8 | head[6] << 16 | (uint32_t)head[7] << 24;
+                const uint32_t cbytes = head[12] | head[13] << 8 | head[14] << 16 | (uint32_t)head[15] << 24;
                 /* the writer pads the block: allow twice its content and some */
                 if (nbytes > 2 * holds + 4096)
                     throw Malformed(std::string(where) + ": a delayed-load block claims " +
                                     std::to_string(nbytes) + " bytes for " + std::to_string(holds) +
                                     ": the file is corrupt");
+                if (cbytes > bytes)
+                    throw Malformed(std::string(where) + ": a delayed-load block of " + std::to_string(bytes) +
+                                    " bytes claims " + std::to_string(cbytes) +
+                                    " compressed bytes: the file is corrupt");
                 d.skip(bytes, where);
             };
             if (masks) blosc_block(masks, leaves);
