@@ -18,8 +18,11 @@ RMSE e follows as t (noise / e)^2, since the noise falls as 1/sqrt(time).
     multiple_vs_base.py --base-dcrender B --base-plugins DIR --dcrender C
                         --plugins DIR --data DATA --exr-to-npy X --out DIR
 
-Prints one line of figures (ms_base_cpu_to_3pct, ms_dcrender_cpu_to_3pct,
-ms_speedup_vs_base, ms_mean_ratio) and writes them to OUT/base.csv.
+Then both render the cloud's single scattering alone (16 samples), for the
+two libraries' absolute times in one run. Prints one line of figures
+(ms_base_cpu_to_3pct, ms_dcrender_cpu_to_3pct, ms_speedup_vs_base,
+ms_mean_ratio, ss_speedup_vs_base, ss_mean_ratio) and writes them to
+OUT/base.csv.
 """
 import argparse
 import csv
@@ -52,6 +55,9 @@ SCENE = {
 # as the fastest to the level counts, each of three splittings of 16 paths
 # per pixel (indirect_samples: paths continued from each camera ray's record).
 BASE = {"samples": 16, "integrator": {"max_bounces": 16}}
+# Single scattering of the same cloud, for the absolute times of both
+# libraries in one run (the equal-error regimes run only the current one).
+SINGLE = {"samples": 16, "integrator": {"max_bounces": 0}}
 CURRENT = [{"samples": 16 // k, "integrator": {"max_bounces": 64, "indirect_samples": k}}
            for k in (1, 4, 8)]
 
@@ -123,15 +129,24 @@ def main():
     cur = min((m for _, m in rows[1:]), key=lambda m: m["ms_to_3pct"])
     speedup = base["ms_to_3pct"] / cur["ms_to_3pct"]
     ratio = cur["mean"] / base["mean"]
+    single_base = measure("single_base", SINGLE, args.base_dcrender, args.base_plugins, args)
+    single_cur = measure("single_dcrender", SINGLE, args.dcrender, args.plugins, args)
+    for name, m in (("base (e244607)", single_base), ("dcrender", single_cur)):
+        print("single scattering,   %-22s %6.2f s CPU per render, mean %.5f, relative noise %.4f: "
+              "%.0f ms CPU to %.0f%%" % (name, m["cpu_s"], m["mean"], m["relative_noise"], m["ms_to_3pct"],
+                                        100 * LEVEL))
     figures = {"ms_base_cpu_to_3pct": base["ms_to_3pct"], "ms_dcrender_cpu_to_3pct": cur["ms_to_3pct"],
-               "ms_speedup_vs_base": speedup, "ms_mean_ratio": ratio}
+               "ms_speedup_vs_base": speedup, "ms_mean_ratio": ratio,
+               "ss_speedup_vs_base": single_base["ms_to_3pct"] / single_cur["ms_to_3pct"],
+               "ss_mean_ratio": single_cur["mean"] / single_base["mean"]}
     with open(os.path.join(args.out, "base.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["metric", "value"])
         for k, v in figures.items():
             w.writerow([k, "%.6g" % v])
     # The two must estimate the same image, or the ratio of times means nothing.
-    note = "" if abs(ratio - 1.0) < 0.01 else " (means differ by more than 1%: not the same estimand)"
+    same = abs(ratio - 1.0) < 0.01 and abs(figures["ss_mean_ratio"] - 1.0) < 0.01
+    note = "" if same else " (means differ by more than 1%: not the same estimand)"
     print("bench-base: " + " ".join("%s=%.3g" % kv for kv in figures.items()) + note)
 
 
