@@ -226,8 +226,9 @@ protected:
 
     std::streamsize xsgetn(char *s, std::streamsize n) override
     {
+        if (n <= 0) return 0; /* OpenVDB reads empty blocks, into a null buffer even */
         std::streamsize done = std::min<std::streamsize>(n, egptr() - gptr());
-        std::memcpy(s, gptr(), (size_t)done);
+        if (done > 0) std::memcpy(s, gptr(), (size_t)done); /* no buffer yet: gptr() is null */
         gbump((int)done);
         if (done == n) return done;
         int64_t next = position();
