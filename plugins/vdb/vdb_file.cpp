@@ -192,9 +192,11 @@ void walk_metadata(Cursor &c, int64_t file_size, const char *where)
             const uint32_t sizes = d.get<uint32_t>(where);
             if (sizes == std::numeric_limits<uint32_t>::max()) d.skip(8ull * leaves, where);
             else if (sizes) blosc_block(sizes, 8ull * leaves);
-            if (d.pos() - c.pos() > (int64_t)n)
-                throw Malformed(std::string(where) + ": delayed-load metadata overruns its own "
-                                                     "size: the file is corrupt");
+            /* OpenVDB reads what the fields above say, not the item's size:
+             * any other end would misalign every item after this one. */
+            if (d.pos() - c.pos() != (int64_t)n)
+                throw Malformed(std::string(where) + ": delayed-load metadata of " + std::to_string(n) +
+                                " bytes holds " + std::to_string(d.pos() - c.pos()) + ": the file is corrupt");
         }
         c.skip(n, where);
     }
