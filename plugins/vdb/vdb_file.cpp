@@ -154,8 +154,8 @@ void walk_metadata(Cursor &c, int64_t file_size, const char *where)
             throw Malformed(msg.str());
         }
         if (type == "__delayedload" && n > 0) {
-            /* uint32 count, uint32 compressed bytes (0: count mask bytes
-             * follow), then uint32 bytes of the sizes (max: count int64s). */
+            /* uint32 count, uint32 compressed bytes of the masks (0: count
+             * mask bytes follow), then the sizes (below). */
             Cursor d = c;
             const uint32_t leaves = d.get<uint32_t>(where), masks = d.get<uint32_t>(where);
             if (leaves > (uint64_t)file_size)
@@ -189,12 +189,15 @@ void walk_metadata(Cursor &c, int64_t file_size, const char *where)
             };
             if (masks) blosc_block(masks, leaves);
             else d.skip(leaves, where);
+            /* the sizes: 0 means count raw int64s follow, the largest
+             * uint32 none at all, anything else a blosc block */
             const uint32_t sizes = d.get<uint32_t>(where);
-            if (sizes == std::numeric_limits<uint32_t>::max()) d.skip(8ull * leaves, where);
-            else if (sizes) blosc_block(sizes, 8ull * leaves);
-            /* OpenVDB reads what the fields above say, not the item's size:
-             * any other end would misalign every item after this one. */
-            if (d.pos() - c.pos() != (int64_t)n)
+            if (sizes == 0) d.skip(8ull * leaves, where);
+            else if (sizes != std::numeric_limits<uint32_t>::max()) blosc_block(sizes, 8ull * leaves);
+            /* OpenVDB reads what the fields say and skips what is left of
+             * the item (room for later fields), but never goes back: fields
+             * that run past the item would misalign every item after it. */
+            if (d.pos() - c.pos() > (int64_t)n)
                 throw Malformed(std::string(where) + ": delayed-load metadata of " + std::to_string(n) +
                                 " bytes holds " + std::to_string(d.pos() - c.pos()) + ": the file is corrupt");
         }
