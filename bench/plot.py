@@ -94,7 +94,7 @@ def plot_equal_error(rows, out_dir):
         for r in rows:
             if r["section"] != "equal_error" or r["case"] != regime or r["metric"] not in ("time_s", "rmse"):
                 continue
-            key = (r["estimator"], r["N"], r["L"], r["step_rate"], r["jitter"], r["rpp"])
+            key = (r["estimator"], r["N"], r["L"], r["step_rate"], r.get("shadow_rate", ""), r["jitter"], r["rpp"])
             checkpoints.setdefault(key, {})[r["metric"]] = float(r["value"])
         fig, ax = plt.subplots(figsize=(6.0, 4.2))
         for est in ("brute_force", "decoupled", "decoupled_equiangular", "decoupled_mis", "decoupled_guided",

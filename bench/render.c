@@ -44,6 +44,7 @@ void render_settings_init(render_settings *rs)
     rs->estimator = DC_ESTIMATOR_DECOUPLED;
     rs->step_rate = 1.0f;
     rs->indirect_rate = 1.0f;
+    rs->shadow_factor = 1.0f;
     rs->light_samples = 1;
     rs->jitter = DC_JITTER_PER_STEP;
     rs->roulette_depth = 0;
@@ -76,10 +77,10 @@ void renderer_destroy(renderer *r)
     }
 }
 
-static void set_rates(dc_estimate_options *eo, float rate)
+static void set_rates(dc_estimate_options *eo, float rate, float shadow_factor)
 {
     eo->march.step_rate = rate;
-    eo->shadow.step_rate = rate;
+    eo->shadow.step_rate = rate * shadow_factor;
 }
 
 /* The options of a camera ray and of the rays that continue its path. */
@@ -88,7 +89,7 @@ static void path_options(const scene *sc, const render_settings *rs, dc_estimate
 {
     dc_estimate_options_init(primary);
     primary->estimator = rs->estimator;
-    set_rates(primary, rs->step_rate);
+    set_rates(primary, rs->step_rate, rs->shadow_factor);
     primary->march.jitter = primary->shadow.jitter = rs->jitter;
     primary->light_samples = rs->light_samples;
     primary->guide_points = rs->guide_points;
@@ -101,7 +102,7 @@ static void path_options(const scene *sc, const render_settings *rs, dc_estimate
     primary->light_user = (void *)&sc->lights;
     primary->distance_sampling = decoupled ? rs->distance_sampling : DC_DISTANCE_SCATTER;
     *indirect = *primary;
-    set_rates(indirect, rs->indirect_rate);
+    set_rates(indirect, rs->indirect_rate, rs->shadow_factor);
     indirect->light_samples = 1;
     indirect->guide_points = 0;
     indirect->ray_type = DC_RAY_INDIRECT;

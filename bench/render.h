@@ -21,6 +21,8 @@ typedef struct render_settings {
     dc_estimator estimator;
     float step_rate;        /* camera rays and their shadow rays */
     float indirect_rate;    /* secondary path segments and their shadow rays */
+    float shadow_factor;    /* shadow rays' step rate over the rate of the ray they leave
+                               (camera and secondary alike); 1 = the same */
     uint32_t light_samples; /* L (decoupled) */
     dc_jitter jitter;
     int max_bounces;        /* scattering events after the first, a hard cap; 0 = single
@@ -37,7 +39,7 @@ typedef struct render_settings {
                                                equiangular sampling toward the light sample */
 } render_settings;
 
-/*! render_settings_init() : decoupled, rate 1, L 1, per-step jitter,
+/*! render_settings_init() : decoupled, rate 1 (shadow rays too), L 1, per-step jitter,
  *  single scattering (no roulette), random positions in the pixel, no light guide
  *  (guide step rate at the library's default), light sampling alone (no
  *  MIS with phase sampling), distances from sigma_s T alone. */

@@ -9,7 +9,7 @@
 
 row_key row_key_empty(const char *section, const char *case_name, const char *estimator)
 {
-    row_key k = {section, case_name, estimator, -1, -1, -1, NULL, -1};
+    row_key k = {section, case_name, estimator, -1, -1, -1, -1, NULL, -1};
     return k;
 }
 
@@ -18,7 +18,7 @@ int results_open(results *r, const char *path)
     memset(r, 0, sizeof *r);
     r->csv = fopen(path, "w");
     if (!r->csv) return 0;
-    fprintf(r->csv, "section,case,estimator,N,L,step_rate,jitter,rpp,metric,value\n");
+    fprintf(r->csv, "section,case,estimator,N,L,step_rate,shadow_rate,jitter,rpp,metric,value\n");
     return 1;
 }
 
@@ -42,6 +42,7 @@ void results_row(results *r, const row_key *k, const char *metric, double value)
     number(r->csv, k->N);
     number(r->csv, k->L);
     number(r->csv, k->step_rate);
+    number(r->csv, k->shadow_rate);
     fprintf(r->csv, "%s,", k->jitter ? k->jitter : "");
     number(r->csv, k->rpp);
     if (isfinite(value)) fprintf(r->csv, "%s,%.9g\n", metric, value);

@@ -17,6 +17,7 @@ typedef struct row_key {
     double N;              /* steps per camera ray (scaling) */
     double L;              /* light samples */
     double step_rate;
+    double shadow_rate;    /* shadow rays' step rate (equal_error) */
     const char *jitter;
     double rpp;            /* camera rays per pixel */
 } row_key;

@@ -28,7 +28,19 @@
  * a light that is not a delta light, and only on request), and the light
  * guide (guide_points).
  * The speed-up over brute force is that of the fastest variant. Brute
- * force and tracking sample lights alone, as before. */
+ * force and tracking sample lights alone, as before.
+ *
+ * The shadow rays' step rate is a dimension of the search for the two
+ * marching estimators compared (plain decoupled and brute force): one
+ * sweep per shadow factor (shadow rate over the rate of the ray a shadow
+ * ray leaves), each over the same grid, with the same seeds and a budget of
+ * its own, and the estimator's time the fastest of them. The budget so
+ * grows with the grid, and the sweep at factor 1 is the search as it was
+ * without the dimension, so adding factors can only find a faster
+ * configuration, never lose one (an earlier attempt that put the factors
+ * into one sweep of the same budget measured the search, not the
+ * estimators). The other decoupled variants march shadow rays at the
+ * camera rate, and are compared with the plain sweep at factor 1. */
 enum { EST_DECOUPLED, EST_EQUIANGULAR, EST_MIS, EST_GUIDED, EST_BRUTE, EST_TRACKING, EST_COUNT };
 static const char *const est_names[EST_COUNT] = {"decoupled",        "decoupled_equiangular", "decoupled_mis",
                                                  "decoupled_guided", "brute_force",           "tracking"};
@@ -38,6 +50,17 @@ static const dc_estimator est_kind[EST_COUNT] = {DC_ESTIMATOR_DECOUPLED, DC_ESTI
                                                  DC_ESTIMATOR_BRUTE_FORCE, DC_ESTIMATOR_REFERENCE};
 
 static int is_decoupled(int e) { return e == EST_DECOUPLED || e == EST_EQUIANGULAR || e == EST_MIS || e == EST_GUIDED; }
+
+/* The shadow factors swept (--quick: the first two). */
+static const float shadow_factors[] = {1.0f, 0.5f, 0.25f};
+#define SHADOW_FACTORS ((int)(sizeof shadow_factors / sizeof shadow_factors[0]))
+
+/* How many shadow factors estimator e is swept over. */
+static int shadow_factor_count(const bench_options *opt, int e)
+{
+    if (e != EST_DECOUPLED && e != EST_BRUTE) return 1;
+    return opt->quick ? 2 : SHADOW_FACTORS;
+}
 
 /* What the medium looks like to the camera at step rate 1. */
 typedef struct medium_facts {
@@ -86,12 +109,13 @@ static int measure_medium(const regime *g, const scene *sc, medium_facts *out)
 
 /* The configurations each estimator tries (the regime's grid; --quick
  * keeps its middle). */
-static void add_chains(const bench_options *opt, const regime *g, int est, sweep *s)
+static void add_chains(const bench_options *opt, const regime *g, int est, float shadow_factor, sweep *s)
 {
     static const dc_jitter jitters[] = {DC_JITTER_PER_STEP, DC_JITTER_PER_RAY, DC_JITTER_MIDPOINT};
     render_settings rs;
     render_settings_init(&rs);
     rs.estimator = est_kind[est];
+    rs.shadow_factor = shadow_factor;
     rs.pixel_center = g->pixel_center;
     rs.max_bounces = g->max_bounces;
     rs.roulette_depth = g->roulette_depth;
@@ -130,6 +154,7 @@ static row_key chain_key(const regime *g, int est, const chain *c, double rpp, u
     row_key k = row_key_empty("equal_error", g->name, est_names[est]);
     if (est != EST_TRACKING) {
         k.step_rate = c->rs.step_rate;
+        k.shadow_rate = c->rs.step_rate * c->rs.shadow_factor;
         k.jitter = jitter_name(c->rs.jitter);
     }
     if (is_decoupled(est)) k.L = L;
@@ -147,9 +172,13 @@ static void print_level(const regime *g, int est, const sweep *s, int l, const l
     }
     const chain *c = &s->chains[t->chain];
     printf(" %s%8.3g", t->extrapolated ? "~" : " ", t->seconds);
-    if (est == EST_TRACKING) printf(" %6s %4s %-8s", "-", "-", "-");
-    else if (is_decoupled(est)) printf(" %6g %4u %-8s", (double)c->rs.step_rate, t->L, jitter_name(c->rs.jitter));
-    else printf(" %6g %4s %-8s", (double)c->rs.step_rate, "-", jitter_name(c->rs.jitter));
+    if (est == EST_TRACKING) printf(" %6s %6s %4s %-8s", "-", "-", "-", "-");
+    else if (is_decoupled(est))
+        printf(" %6g %6g %4u %-8s", (double)c->rs.step_rate, (double)c->rs.shadow_factor, t->L,
+               jitter_name(c->rs.jitter));
+    else
+        printf(" %6g %6g %4s %-8s", (double)c->rs.step_rate, (double)c->rs.shadow_factor, "-",
+               jitter_name(c->rs.jitter));
     printf(" %7.0f", g->fixed_rpp ? 1.0 : t->rpp);
     if (est != EST_BRUTE && brute->chain >= 0 && isfinite(brute->seconds))
         printf("   %s%.2fx", brute->extrapolated || t->extrapolated ? "~" : "", brute->seconds / t->seconds);
@@ -232,11 +261,13 @@ static int report_paths(const regime *g, const scene *sc, const image *ref, cons
     const uint32_t rpp = g->fixed_rpp ? 16 : 4 * g->min_rpp;
     double cost_us, variance;
     if (!measure_paths(g, sc, &rs, ref, rpp, &cost_us, &variance)) return 0;
-    printf(" 3%%  decoupled: %s%.0f CPU ms (rate %g, L %u); one path: %.1f CPU us, relative variance %.3g\n",
-           t->extrapolated ? "~" : "", 1e3 * t->seconds, (double)rs.step_rate, (unsigned)rs.light_samples, cost_us,
-           variance);
+    printf(" 3%%  decoupled: %s%.0f CPU ms (rate %g, shadow factor %g, L %u); one path: %.1f CPU us, relative "
+           "variance %.3g\n",
+           t->extrapolated ? "~" : "", 1e3 * t->seconds, (double)rs.step_rate, (double)rs.shadow_factor,
+           (unsigned)rs.light_samples, cost_us, variance);
     row_key k = row_key_empty("equal_error", g->name, "decoupled");
     k.step_rate = rs.step_rate;
+    k.shadow_rate = rs.step_rate * rs.shadow_factor;
     k.jitter = jitter_name(rs.jitter);
     k.L = rs.light_samples;
     k.rpp = rpp;
@@ -296,62 +327,70 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         results_row(res, &mk, "reference_rms_bias_bound", gt.rms_bias_bound);
     }
 
-    static sweep sweeps[EST_COUNT];
+    /* sweeps[e][f]: estimator e at shadow factor f; won[e][l]: the one of
+     * them that reached level l first. */
+    static sweep sweeps[EST_COUNT][SHADOW_FACTORS];
+    const sweep *won[EST_COUNT][SWEEP_LEVELS];
     for (int e = 0; e < EST_COUNT; ++e) {
-        sweep *s = &sweeps[e];
-        memset(s, 0, sizeof *s);
-        if (!runs_sweep(opt, &sc, e)) {
+        for (int f = 0; f < SHADOW_FACTORS; ++f) {
+            sweep *s = &sweeps[e][f];
+            memset(s, 0, sizeof *s);
             for (int l = 0; l < SWEEP_LEVELS; ++l) s->best[l] = (level_time){INFINITY, 0, -1, 0.0, 0};
-            continue;
-        }
-        s->g = g;
-        s->sc = &sc;
-        s->ref = &gt.ref;
-        s->jobs = opt->threads;
-        s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 90.0 : 40.0;
-        s->chain_cap = opt->quick ? 1.0 : 60.0;
-        s->seed = 0x5eed000000000000ull ^ ((uint64_t)g->id << 32) ^ (uint64_t)e;
-        add_chains(opt, g, e, s);
-        if (!sweep_run(s)) {
-            ground_truth_destroy(&gt);
-            goto fail;
-        }
-        for (int i = 0; i < s->count; ++i) {
-            const chain *c = &s->chains[i];
-            for (int k = 0; k < c->count; ++k) {
-                row_key key = chain_key(g, e, c, c->cp[k].rpp, c->cp[k].L);
-                results_row(res, &key, "time_s", c->cp[k].seconds);
-                results_row(res, &key, "rmse", c->cp[k].rmse);
+            if (!runs_sweep(opt, &sc, e) || f >= shadow_factor_count(opt, e)) continue;
+            s->g = g;
+            s->sc = &sc;
+            s->ref = &gt.ref;
+            s->jobs = opt->threads;
+            s->budget = opt->quick ? 2.0 : e == EST_TRACKING ? 12.0 : e == EST_BRUTE ? 90.0 : 40.0;
+            s->chain_cap = opt->quick ? 1.0 : 60.0;
+            s->seed = 0x5eed000000000000ull ^ ((uint64_t)g->id << 32) ^ (uint64_t)e;
+            add_chains(opt, g, e, shadow_factors[f], s);
+            if (!sweep_run(s)) {
+                ground_truth_destroy(&gt);
+                goto fail;
             }
+            for (int i = 0; i < s->count; ++i) {
+                const chain *c = &s->chains[i];
+                for (int k = 0; k < c->count; ++k) {
+                    row_key key = chain_key(g, e, c, c->cp[k].rpp, c->cp[k].L);
+                    results_row(res, &key, "time_s", c->cp[k].seconds);
+                    results_row(res, &key, "rmse", c->cp[k].rmse);
+                }
+            }
+            fprintf(stderr, "dcbench: %s %s, shadow factor %g: %d configurations, %.1f CPU s\n", g->name,
+                    est_names[e], (double)shadow_factors[f], s->count, s->spent);
         }
-        fprintf(stderr, "dcbench: %s %s: %d configurations, %.1f CPU s\n", g->name, est_names[e], s->count,
-                s->spent);
+        for (int l = 0; l < SWEEP_LEVELS; ++l) {
+            won[e][l] = &sweeps[e][0];
+            for (int f = 1; f < shadow_factor_count(opt, e); ++f)
+                if (faster(&sweeps[e][f].best[l], &won[e][l]->best[l])) won[e][l] = &sweeps[e][f];
+        }
     }
     if (runs_sweep(opt, &sc, EST_GUIDED))
         printf("decoupled_guided: light guide of %d points, guide shadow rays at %g of the shadow step rate\n",
                opt->guide_points, (double)opt->guide_rate);
-    printf("level estimator                CPU s   rate    L jitter       rpp   brute/this\n");
+    printf("level estimator                CPU s   rate shadow    L jitter       rpp   brute/this\n");
     for (int l = 0; l < SWEEP_LEVELS; ++l) {
         const double pct = 100.0 * sweep_levels[l];
         for (int e = 0; e < EST_COUNT; ++e) {
             if (!runs_sweep(opt, &sc, e)) continue;
-            print_level(g, e, &sweeps[e], l, &sweeps[EST_BRUTE].best[l]);
-            const level_time *t = &sweeps[e].best[l];
+            print_level(g, e, won[e][l], l, &won[EST_BRUTE][l]->best[l]);
+            const level_time *t = &won[e][l]->best[l];
             char metric[64];
             snprintf(metric, sizeof metric, "time_to_%.0fpct", pct);
             if (t->chain >= 0) {
-                row_key key = chain_key(g, e, &sweeps[e].chains[t->chain], t->rpp, t->L);
+                row_key key = chain_key(g, e, &won[e][l]->chains[t->chain], t->rpp, t->L);
                 results_row(res, &key, metric, t->seconds);
                 snprintf(metric, sizeof metric, "extrapolated_%.0fpct", pct);
                 results_row(res, &key, metric, t->extrapolated);
             }
         }
         /* The fastest decoupled variant (measured beats extrapolated). */
-        const level_time *b = &sweeps[EST_BRUTE].best[l], *d = &sweeps[EST_DECOUPLED].best[l];
+        const level_time *b = &won[EST_BRUTE][l]->best[l], *d = &won[EST_DECOUPLED][l]->best[l];
         int best = EST_DECOUPLED;
         for (int e = EST_EQUIANGULAR; e <= EST_GUIDED; ++e)
-            if (faster(&sweeps[e].best[l], d)) {
-                d = &sweeps[e].best[l];
+            if (faster(&won[e][l]->best[l], d)) {
+                d = &won[e][l]->best[l];
                 best = e;
             }
         const double speedup = b->chain >= 0 && d->chain >= 0 ? b->seconds / d->seconds : NAN;
@@ -366,12 +405,13 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
         results_row(res, &sk, metric, best == EST_GUIDED);
         snprintf(metric, sizeof metric, "best_variant_%.0fpct", pct);
         results_row(res, &sk, metric, best);
-        /* Each technique against the plain sweep (time of plain / time of
-         * the variant: above 1, the variant is faster). */
-        const level_time *plain = &sweeps[EST_DECOUPLED].best[l];
+        /* Each technique against the plain sweep with shadow rays at the
+         * camera rate, as its own (time of plain / time of the variant:
+         * above 1, the variant is faster). */
+        const level_time *plain = &sweeps[EST_DECOUPLED][0].best[l];
         double vs_sigma = NAN;
         for (int e = EST_EQUIANGULAR; e <= EST_MIS; ++e) {
-            const level_time *v = &sweeps[e].best[l];
+            const level_time *v = &sweeps[e][0].best[l];
             if (!runs_sweep(opt, &sc, e) || plain->chain < 0 || v->chain < 0) continue;
             const double ratio = plain->seconds / v->seconds;
             const int guess = plain->extrapolated || v->extrapolated;
@@ -411,13 +451,13 @@ static int run_regime(const bench_options *opt, results *res, const regime *g)
             if (!sound) {
                 snprintf(metric, sizeof metric, "%c_vs_sigma_%.0fpct", g->id, pct);
                 results_note_unsound(res, metric);
-            } else if (sweeps[EST_DECOUPLED].best[l].extrapolated || sweeps[EST_EQUIANGULAR].best[l].extrapolated) {
+            } else if (plain->extrapolated || sweeps[EST_EQUIANGULAR][0].best[l].extrapolated) {
                 snprintf(metric, sizeof metric, "%c_vs_sigma_%.0fpct", g->id, pct);
                 results_note_extrapolated(res, metric);
             }
         }
     }
-    if (runs_sweep(opt, &sc, EST_DECOUPLED) && !report_paths(g, &sc, &gt.ref, &sweeps[EST_DECOUPLED], res)) {
+    if (runs_sweep(opt, &sc, EST_DECOUPLED) && !report_paths(g, &sc, &gt.ref, won[EST_DECOUPLED][1], res)) {
         ground_truth_destroy(&gt);
         goto fail;
     }

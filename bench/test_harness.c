@@ -411,6 +411,44 @@ static void test_dense_step_counts(void **state)
     scene_destroy(&sc);
 }
 
+/* The sweeps' shadow factor: the shadow rays of both marching estimators
+ * take that share of the camera ray's steps (the dense test medium steps
+ * every ray exactly samples x rate times). */
+static void test_shadow_factor(void **state)
+{
+    (void)state;
+    scene sc;
+    scene_options so = {MEDIUM_DENSE, 25, 0.2f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
+    assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
+    const float point[3] = {0.0f, 3.0f, 0.0f}, I[3] = {1, 1, 1};
+    light_set_add_point(&sc.lights, point, I);
+    renderer r;
+    assert_int_equal(renderer_create(&r, &sc, 1), DC_OK);
+    const dc_estimator kinds[2] = {DC_ESTIMATOR_DECOUPLED, DC_ESTIMATOR_BRUTE_FORCE};
+    const float factors[3] = {1.0f, 0.5f, 0.25f};
+    for (int e = 0; e < 2; ++e)
+        for (int f = 0; f < 3; ++f) {
+            render_settings rs;
+            render_settings_init(&rs);
+            rs.estimator = kinds[e];
+            rs.step_rate = 4.0f;
+            rs.shadow_factor = factors[f];
+            rs.light_samples = 3;
+            dc_segments_reset_stats(r.seg[0]);
+            const dc_ray ray = {{0.3f, -0.2f, 3.0f}, {0, 0, -1}, 0.0f, INFINITY, 0.0f, 7};
+            float L[3];
+            assert_int_equal(render_sample(&r, 0, &rs, &ray, L), DC_OK);
+            dc_stats st;
+            dc_segments_stats(r.seg[0], &st);
+            assert_true(L[1] > 0.0f);
+            assert_int_equal(st.steps, 100);
+            assert_true(st.shadow_rays > 0);
+            assert_int_equal(st.shadow_points, st.shadow_rays * (uint64_t)(100 * factors[f]));
+        }
+    renderer_destroy(&r);
+    scene_destroy(&sc);
+}
+
 /* RMSE against a reference whose own variance is known: the variance is
  * taken out of the mean square. */
 static void test_rmse_correction(void **state)
@@ -642,7 +680,8 @@ int main(void)
         cmocka_unit_test(test_spot_light),              cmocka_unit_test(test_light_pdf_matches_sample),
         cmocka_unit_test(test_renderer_variants_agree),
         cmocka_unit_test(test_film_samples_stratified), cmocka_unit_test(test_paths_all_orders),
-        cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_rmse_correction),
+        cmocka_unit_test(test_dense_step_counts),       cmocka_unit_test(test_shadow_factor),
+        cmocka_unit_test(test_rmse_correction),
         cmocka_unit_test(test_reference_bias_bound),
         cmocka_unit_test(test_timed_shader_and_allocator), cmocka_unit_test(test_timed_shader_forwards_spans),
         cmocka_unit_test(test_dense_copy_linear_field), cmocka_unit_test(test_time_to_level),
