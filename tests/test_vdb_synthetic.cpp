@@ -237,6 +237,11 @@ int setup(void **)
         one->setName("density");
         one->tree().setValue(openvdb::Coord(100, 3, 5), 1.0f);
         write_grids(path_of("one_voxel.vdb"), {one});
+        /* And one on the +x face of its brick, at (103, 3, 5). */
+        openvdb::FloatGrid::Ptr face = openvdb::FloatGrid::create(0.0f);
+        face->setName("density");
+        face->tree().setValue(openvdb::Coord(103, 3, 5), 1.0f);
+        write_grids(path_of("face_voxel.vdb"), {face});
     }
 
     /* Motion: the linear block (voxel 0.5) with a uniform velocity, the
@@ -673,27 +678,32 @@ void test_spans_cover_what_is_there(void **)
     }
 }
 
-/* One voxel: one span, its brick and the bricks on either side along the
- * ray (bricks of 8 voxels, index cell i spanning [i - 0.5, i + 0.5)), at
- * the voxel's value; a ray past it gets none; the whole-grid fallback
- * (capacity 1 is below the minimum) is refused. */
+/* One voxel: one span at the voxel's value (bricks of 8 voxels, index
+ * cell i spanning [i - 0.5, i + 0.5)). Inside its brick, the span is that
+ * brick alone: no sample outside it reads the voxel. On the brick's +x
+ * face, the brick beyond that face joins it (a sample there reads one
+ * voxel back). A ray past the voxel gets none. */
 void test_spans_of_one_voxel(void **)
 {
-    vdbt_instance inst = open_ok(path_of("one_voxel.vdb"), {{"density_scale", "2"}});
     const float org[3] = {-50.0f, 3.0f, 5.0f}, dir[3] = {1.0f, 0.0f, 0.0f};
-    dc_span spans[SPAN_ROOM];
-    uint32_t count = 0;
-    assert_int_equal(vdbt_spans(&inst, org, dir, 0.0f, 400.0f, spans, SPAN_ROOM, &count), DC_OK);
-    assert_int_equal(count, 1);
-    std::printf("  span [%g, %g), majorant %g, %u samples\n", spans[0].t0, spans[0].t1, spans[0].majorant,
-                spans[0].samples);
-    assert_float_equal(spans[0].t0, 50.0f + 87.5f, 1e-3); /* bricks 11..13: index [87.5, 111.5) */
-    assert_float_equal(spans[0].t1, 50.0f + 111.5f, 1e-3);
-    assert_float_equal(spans[0].majorant, 2.0f, 1e-4);
     const float past[3] = {-50.0f, 40.0f, 5.0f};
-    assert_int_equal(vdbt_spans(&inst, past, dir, 0.0f, 400.0f, spans, SPAN_ROOM, &count), DC_OK);
-    assert_int_equal(count, 0);
-    vdbt_close(&inst);
+    const char *files[2] = {"one_voxel.vdb", "face_voxel.vdb"};
+    const float ends[2] = {103.5f, 111.5f}; /* brick 12: index [95.5, 103.5); 12..13: [95.5, 111.5) */
+    for (int f = 0; f < 2; ++f) {
+        vdbt_instance inst = open_ok(path_of(files[f]), {{"density_scale", "2"}});
+        dc_span spans[SPAN_ROOM];
+        uint32_t count = 0;
+        assert_int_equal(vdbt_spans(&inst, org, dir, 0.0f, 400.0f, spans, SPAN_ROOM, &count), DC_OK);
+        assert_int_equal(count, 1);
+        std::printf("  %s: span [%g, %g), majorant %g, %u samples\n", files[f], spans[0].t0, spans[0].t1,
+                    spans[0].majorant, spans[0].samples);
+        assert_float_equal(spans[0].t0, 50.0f + 95.5f, 1e-3);
+        assert_float_equal(spans[0].t1, 50.0f + ends[f], 1e-3);
+        assert_float_equal(spans[0].majorant, 2.0f, 1e-4);
+        assert_int_equal(vdbt_spans(&inst, past, dir, 0.0f, 400.0f, spans, SPAN_ROOM, &count), DC_OK);
+        assert_int_equal(count, 0);
+        vdbt_close(&inst);
+    }
 }
 
 /* Through the library, which steps only the spans: the optical depth of

@@ -54,9 +54,10 @@ struct Volume::Impl {
     /* Max density per brick of BRICK^3 voxels (coarse index = voxel index
      * / BRICK), background = the max over the whole grid's background. */
     FloatGrid::Ptr brick_max;
-    /* For spans(): per brick, the max of brick_max over it and its 26
-     * neighbours (what a sample inside it can read), and the same for the
-     * emission grid; null when spans are not offered. */
+    /* For spans(): per brick, the max over the voxels a sample inside it
+     * can read (the brick grown by one voxel, and with velocity blur by as
+     * many bricks as a lookup point moves), and the same for the emission
+     * grid; null when spans are not offered. */
     FloatGrid::Ptr reach, emission_reach;
     vdb_blackbody_table blackbody;
     /* Velocity blur: the grid (null when off), its world-to-index map, and
@@ -140,6 +141,52 @@ FloatGrid::Ptr brick_maxima(const FloatGrid &grid)
         }
     }
     return coarse;
+}
+
+/* Per brick, the max over the voxels within one voxel of it (voxel
+ * indices 8k - 1 .. 8k + 8 on each axis, what a trilinear sample in the
+ * brick reads), positive values only, as a coarse grid of brick_maxima's
+ * layout. A voxel on a brick's face also counts for the brick beyond that
+ * face; a tile counts for the bricks it covers grown by one voxel. Tighter
+ * than the max over the 26 neighbouring bricks: a brick beside the data is
+ * empty unless the data touches its face (on the WDAS cloud, 0.72 instead
+ * of 1.27 million voxels are occupied). Tiles are filled lowest first,
+ * since a fill overwrites; voxels are then merged by max. */
+FloatGrid::Ptr voxel_reach(const FloatGrid &grid)
+{
+    FloatGrid::Ptr out = FloatGrid::create(0.0f);
+    std::vector<std::pair<float, openvdb::CoordBBox>> tiles;
+    for (auto it = grid.tree().cbeginValueAll(); it; ++it) {
+        if (it.isVoxelValue() || !(*it > 0.0f)) continue;
+        openvdb::CoordBBox box;
+        it.getBoundingBox(box);
+        tiles.emplace_back(*it, openvdb::CoordBBox(box.min().offsetBy(-1) >> BRICK_LOG2,
+                                                   box.max().offsetBy(1) >> BRICK_LOG2));
+    }
+    std::sort(tiles.begin(), tiles.end(),
+              [](const std::pair<float, openvdb::CoordBBox> &a,
+                 const std::pair<float, openvdb::CoordBBox> &b) { return a.first < b.first; });
+    for (const auto &t : tiles) out->tree().fill(t.second, t.first, true);
+    auto acc = out->getAccessor();
+    const int last = (1 << BRICK_LOG2) - 1;
+    for (auto it = grid.tree().cbeginValueAll(); it; ++it) {
+        if (!it.isVoxelValue() || !(*it > 0.0f)) continue;
+        const float v = *it;
+        const openvdb::Coord c = it.getCoord(), b = c >> BRICK_LOG2;
+        /* per axis: the voxel's brick, and the one across the face it lies on */
+        int lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = (c[k] & last) == 0 ? -1 : 0;
+            hi[k] = (c[k] & last) == last ? 1 : 0;
+        }
+        for (int dz = lo[2]; dz <= hi[2]; ++dz)
+            for (int dy = lo[1]; dy <= hi[1]; ++dy)
+                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+                    const openvdb::Coord n = b.offsetBy(dx, dy, dz);
+                    if (!acc.isValueOn(n) || acc.getValue(n) < v) acc.setValue(n, v);
+                }
+    }
+    return out;
 }
 
 /* The max over each brick and its neighbours within radius bricks (1: the
@@ -456,15 +503,20 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
          * density grid's index space, and backgrounds of 0. */
         const bool aligned = !impl->emission.grid ||
                              impl->emission.grid->transform() == impl->density.grid->transform();
-        /* A sample reads one voxel past its brick; with velocity blur, as
-         * many more bricks as a lookup point moves. */
+        /* A sample reads one voxel past its brick; with velocity blur, a
+         * lookup point lies up to `moved` bricks away, so the reach grows
+         * by as many whole bricks. */
         const double moved = impl->motion_reach * index_stretch(impl->density.to_index) / (1 << BRICK_LOG2);
-        const int radius = moved < 8.0 ? 1 + (int)std::ceil(moved) : 0;
-        if (aligned && radius > 0 && impl->brick_max->background() == 0.0f) {
-            impl->reach = dilated(*impl->brick_max, radius);
+        const int radius = moved < 8.0 ? (int)std::ceil(moved) : -1;
+        const auto reach_of = [radius](const FloatGrid &grid) {
+            FloatGrid::Ptr r = voxel_reach(grid);
+            return radius > 0 ? dilated(*r, radius) : r;
+        };
+        if (aligned && radius >= 0 && !(impl->density.grid->background() > 0.0f)) {
+            impl->reach = reach_of(*impl->density.grid);
             if (impl->emission.grid) {
-                FloatGrid::Ptr e = brick_maxima(*impl->emission.grid);
-                if (e->background() == 0.0f) impl->emission_reach = dilated(*e, radius);
+                if (!(impl->emission.grid->background() > 0.0f))
+                    impl->emission_reach = reach_of(*impl->emission.grid);
                 else impl->reach.reset();
             }
         }

@@ -83,11 +83,12 @@ public:
     float majorant(const float org[3], const float dir[3], float t0, float t1) const;
 
     /* The occupied stretches of [t0, t1] (ABI 1.1 spans): runs of bricks
-     * whose reach (the brick and its neighbours, and as many more as a
-     * voxel moves bricks within the shutter) holds density or emission,
+     * whose reach (the voxels within one voxel of the brick, and with
+     * velocity blur those of the bricks as far away as a lookup point
+     * moves within the shutter) holds density or emission,
      * each with its own sample count and majorant; at most capacity (the
      * last grows to hold the rest). Returns how many, or -1 when it cannot
-     * tell (a very long walk, grids in other spaces, a non-zero background):
+     * tell (a very long walk, grids in other spaces, a positive background):
      * then the whole interval is stepped. */
     int spans(const float org[3], const float dir[3], float t0, float t1, dc_span *out, uint32_t capacity) const;
 
