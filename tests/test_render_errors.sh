@@ -126,26 +126,42 @@ else
     failed=$((failed + 1)); echo "[  FAILED  ] keep_old: rc $rc, files: $(ls -A "$dir")"
 fi
 
+ok()  { passed=$((passed + 1)); echo "[       OK ] $1"; }
+bad() { failed=$((failed + 1)); echo "[  FAILED  ] $1"; }
+fresh() { rm -rf "$1"; mkdir -p "$1"; }
+# wait_gone PID SECONDS: 0 if the process ended within SECONDS.
+wait_gone() {
+    local i
+    for ((i = 0; i < $2 * 20; ++i)); do kill -0 "$1" 2> /dev/null || return 0; sleep 0.05; done
+    return 1
+}
+# expect_interrupted NAME DIR PID SECONDS: the interrupted dcrender PID
+# ends within SECONDS, exits 130 and leaves nothing in DIR but its scene and
+# stderr.
+expect_interrupted() {
+    local rc=0
+    if ! wait_gone "$3" "$4"; then
+        kill -KILL "$3"; wait "$3" 2> /dev/null
+        bad "$1: still running $4 s after the interrupt"
+        return
+    fi
+    wait "$3" || rc=$?
+    if [ "$rc" -eq 130 ] && [ "$(ls -A "$2" | sort | tr '\n' ' ')" = "scene.json stderr " ]; then
+        ok "$1: $(tr '\n' ' ' < "$2/stderr")"
+    else bad "$1: rc $rc, files: $(ls -A "$2")"; fi
+}
+
 # An interrupted render (SIGTERM, SIGINT) writes nothing and exits 130.
 for sig in TERM INT; do
-    dir="$tmp/interrupted_$sig"; rm -rf "$dir"; mkdir -p "$dir"
+    dir="$tmp/interrupted_$sig"; fresh "$dir"
     printf '%s' "$good" > "$dir/scene.json"
     "$dcrender" "$dir/scene.json" -o "$dir/out.exr" --png "$dir/out.png" --spp 1000000 \
         2> "$dir/stderr" &
     pid=$!
     sleep 0.5
     kill -s "$sig" "$pid"
-    rc=0; wait "$pid" || rc=$?
-    if [ "$rc" -eq 130 ] && [ "$(ls -A "$dir" | sort | tr '\n' ' ')" = "scene.json stderr " ]; then
-        passed=$((passed + 1)); echo "[       OK ] interrupted_$sig: $(cat "$dir/stderr")"
-    else
-        failed=$((failed + 1)); echo "[  FAILED  ] interrupted_$sig: rc $rc, files: $(ls -A "$dir")"
-    fi
+    expect_interrupted "interrupted_$sig" "$dir" "$pid" 10
 done
-
-ok()  { passed=$((passed + 1)); echo "[       OK ] $1"; }
-bad() { failed=$((failed + 1)); echo "[  FAILED  ] $1"; }
-fresh() { rm -rf "$1"; mkdir -p "$1"; }
 
 # Numbers and what is derived from them: overflow and underflow are refused
 # at load, naming the file, the key and the value.
@@ -250,27 +266,13 @@ else bad "capped_walks: rc $rc, $(cat "$dir/stderr")"; fi
 
 # SIGINT stops inside a pixel: a 1x1 film at 2^20 samples (minutes of work)
 # exits 130 soon after it, with nothing written.
-# wait_gone PID SECONDS: 0 if the process ended within SECONDS.
-wait_gone() {
-    local i
-    for ((i = 0; i < $2 * 20; ++i)); do kill -0 "$1" 2> /dev/null || return 0; sleep 0.05; done
-    return 1
-}
 dir="$tmp/interrupt_one_pixel"; fresh "$dir"
 sub 's/"width": 8, "height": 6}/"width": 1, "height": 1, "samples": 1048576}, "integrator": {"light_samples": 64}/' > "$dir/scene.json"
 "$dcrender" "$dir/scene.json" -o "$dir/out.exr" --png "$dir/out.png" -t 1 2> "$dir/stderr" &
 pid=$!
 sleep 0.5
 kill -INT "$pid"
-if wait_gone "$pid" 5; then
-    rc=0; wait "$pid" || rc=$?
-    if [ "$rc" -eq 130 ] && [ "$(ls -A "$dir" | sort | tr '\n' ' ')" = "scene.json stderr " ]; then
-        ok "interrupt_one_pixel: $(cat "$dir/stderr")"
-    else bad "interrupt_one_pixel: rc $rc, files: $(ls -A "$dir")"; fi
-else
-    kill -KILL "$pid"; wait "$pid" 2> /dev/null
-    bad "interrupt_one_pixel: still running 5 s after SIGINT"
-fi
+expect_interrupted interrupt_one_pixel "$dir" "$pid" 5
 
 # A second SIGINT ends the process at once, even while one camera ray takes
 # far longer than that (4096 light samples through a finely stepped medium).
@@ -287,15 +289,7 @@ sleep 0.5
 kill -INT "$pid" 2> /dev/null
 sleep 0.3
 kill -INT "$pid" 2> /dev/null
-if wait_gone "$pid" 2; then
-    rc=0; wait "$pid" || rc=$?
-    if [ "$rc" -eq 130 ] && [ "$(ls -A "$dir" | sort | tr '\n' ' ')" = "scene.json stderr " ]; then
-        ok "interrupt_twice: $(tr '\n' ' ' < "$dir/stderr")"
-    else bad "interrupt_twice: rc $rc, files: $(ls -A "$dir")"; fi
-else
-    kill -KILL "$pid"; wait "$pid" 2> /dev/null
-    bad "interrupt_twice: still running 2 s after the second SIGINT"
-fi
+expect_interrupted interrupt_twice "$dir" "$pid" 2
 
 echo "$suite $passed $failed 0" > "$results/$suite.result"
 echo "$suite: $passed passed, $failed failed"
