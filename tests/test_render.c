@@ -107,6 +107,52 @@ typedef struct exr_image {
     float *rgba;       /* w * h * 4, rows from the top */
 } exr_image;
 
+/* Read the named float channels of an EXR (any others are skipped) into
+ * out, planar: channel k of pixel i at out[k * w * h + i]. */
+static void read_exr_channels(const char *path, const char *const *names, int n, float *out, int w, int h)
+{
+    exr_context_t f;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    assert_int_equal(exr_start_read(&f, path, &init), EXR_ERR_SUCCESS);
+    exr_attr_box2i_t dw;
+    assert_int_equal(exr_get_data_window(f, 0, &dw), EXR_ERR_SUCCESS);
+    assert_int_equal(dw.max.x - dw.min.x + 1, w);
+    assert_int_equal(dw.max.y - dw.min.y + 1, h);
+    int32_t lines;
+    assert_int_equal(exr_get_scanlines_per_chunk(f, 0, &lines), EXR_ERR_SUCCESS);
+    exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
+    int found = 0;
+    for (int y = dw.min.y; y <= dw.max.y; y += lines) {
+        exr_chunk_info_t chunk;
+        assert_int_equal(exr_read_scanline_chunk_info(f, 0, y, &chunk), EXR_ERR_SUCCESS);
+        const int first = y == dw.min.y;
+        if (first)
+            assert_int_equal(exr_decoding_initialize(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
+        else
+            assert_int_equal(exr_decoding_update(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
+        found = 0;
+        for (int c = 0; c < dec.channel_count; ++c) {
+            exr_coding_channel_info_t *ch = &dec.channels[c];
+            ch->decode_to_ptr = NULL;
+            for (int k = 0; k < n; ++k)
+                if (!strcmp(ch->channel_name, names[k])) {
+                    ch->decode_to_ptr =
+                        (uint8_t *)(out + (size_t)k * w * h + (size_t)(chunk.start_y - dw.min.y) * (size_t)w);
+                    ++found;
+                }
+            ch->user_pixel_stride = (int32_t)sizeof(float);
+            ch->user_line_stride = (int32_t)sizeof(float) * w;
+            ch->user_bytes_per_element = (int16_t)sizeof(float);
+            ch->user_data_type = EXR_PIXEL_FLOAT;
+        }
+        if (first) assert_int_equal(exr_decoding_choose_default_routines(f, 0, &dec), EXR_ERR_SUCCESS);
+        assert_int_equal(exr_decoding_run(f, 0, &dec), EXR_ERR_SUCCESS);
+    }
+    assert_int_equal(found, n); /* every name is a channel of the file */
+    exr_decoding_destroy(f, &dec);
+    exr_finish(&f);
+}
+
 /* Read R, G, B, A; asserts the file has exactly these four float channels
  * unless other_channels (then it has them among others). */
 static void read_exr_with(const char *path, exr_image *img, int other_channels)
@@ -127,43 +173,23 @@ static void read_exr_with(const char *path, exr_image *img, int other_channels)
     exr_attr_box2i_t dw, disp;
     assert_int_equal(exr_get_data_window(f, 0, &dw), EXR_ERR_SUCCESS);
     assert_int_equal(exr_get_display_window(f, 0, &disp), EXR_ERR_SUCCESS);
+    exr_finish(&f);
     img->display_w = disp.max.x - disp.min.x + 1;
     img->display_h = disp.max.y - disp.min.y + 1;
     img->x0 = dw.min.x;
     img->y0 = dw.min.y;
     img->w = dw.max.x - dw.min.x + 1;
     img->h = dw.max.y - dw.min.y + 1;
-    img->rgba = calloc((size_t)img->w * (size_t)img->h * 4, sizeof(float));
+    const size_t n = (size_t)img->w * (size_t)img->h;
+    static const char *const rgba[4] = {"R", "G", "B", "A"};
+    float *planar = malloc(n * 4 * sizeof(float));
+    img->rgba = malloc(n * 4 * sizeof(float));
+    assert_non_null(planar);
     assert_non_null(img->rgba);
-    int32_t lines;
-    assert_int_equal(exr_get_scanlines_per_chunk(f, 0, &lines), EXR_ERR_SUCCESS);
-    exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
-    int first = 1;
-    for (int y = dw.min.y; y <= dw.max.y; y += lines) {
-        exr_chunk_info_t chunk;
-        assert_int_equal(exr_read_scanline_chunk_info(f, 0, y, &chunk), EXR_ERR_SUCCESS);
-        if (first)
-            assert_int_equal(exr_decoding_initialize(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
-        else
-            assert_int_equal(exr_decoding_update(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
-        float *row = img->rgba + (size_t)(chunk.start_y - dw.min.y) * (size_t)img->w * 4;
-        for (int c = 0; c < dec.channel_count; ++c) {
-            exr_coding_channel_info_t *ch = &dec.channels[c];
-            const char *name = ch->channel_name;
-            const int plain = name[0] && !name[1] && strchr("RGBA", name[0]);
-            int k = name[0] == 'R' ? 0 : name[0] == 'G' ? 1 : name[0] == 'B' ? 2 : 3;
-            ch->decode_to_ptr = plain ? (uint8_t *)(row + k) : NULL;
-            ch->user_pixel_stride = 4 * (int32_t)sizeof(float);
-            ch->user_line_stride = 4 * (int32_t)sizeof(float) * img->w;
-            ch->user_bytes_per_element = (int16_t)sizeof(float);
-            ch->user_data_type = EXR_PIXEL_FLOAT;
-        }
-        if (first) assert_int_equal(exr_decoding_choose_default_routines(f, 0, &dec), EXR_ERR_SUCCESS);
-        assert_int_equal(exr_decoding_run(f, 0, &dec), EXR_ERR_SUCCESS);
-        first = 0;
-    }
-    exr_decoding_destroy(f, &dec);
-    exr_finish(&f);
+    read_exr_channels(path, rgba, 4, planar, img->w, img->h);
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 4; ++c) img->rgba[4 * i + (size_t)c] = planar[(size_t)c * n + i];
+    free(planar);
 }
 
 static void read_exr(const char *path, exr_image *img) { read_exr_with(path, img, 0); }
@@ -1029,52 +1055,6 @@ static void test_motion_at_time_zero_is_static(void **state)
 }
 
 /*==== AOVs ================================================================*/
-
-/* Read the named float channels of an EXR (any others are skipped) into
- * out, planar: channel k of pixel i at out[k * w * h + i]. */
-static void read_exr_channels(const char *path, const char *const *names, int n, float *out, int w, int h)
-{
-    exr_context_t f;
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    assert_int_equal(exr_start_read(&f, path, &init), EXR_ERR_SUCCESS);
-    exr_attr_box2i_t dw;
-    assert_int_equal(exr_get_data_window(f, 0, &dw), EXR_ERR_SUCCESS);
-    assert_int_equal(dw.max.x - dw.min.x + 1, w);
-    assert_int_equal(dw.max.y - dw.min.y + 1, h);
-    int32_t lines;
-    assert_int_equal(exr_get_scanlines_per_chunk(f, 0, &lines), EXR_ERR_SUCCESS);
-    exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
-    int found = 0;
-    for (int y = dw.min.y; y <= dw.max.y; y += lines) {
-        exr_chunk_info_t chunk;
-        assert_int_equal(exr_read_scanline_chunk_info(f, 0, y, &chunk), EXR_ERR_SUCCESS);
-        const int first = y == dw.min.y;
-        if (first)
-            assert_int_equal(exr_decoding_initialize(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
-        else
-            assert_int_equal(exr_decoding_update(f, 0, &chunk, &dec), EXR_ERR_SUCCESS);
-        found = 0;
-        for (int c = 0; c < dec.channel_count; ++c) {
-            exr_coding_channel_info_t *ch = &dec.channels[c];
-            ch->decode_to_ptr = NULL;
-            for (int k = 0; k < n; ++k)
-                if (!strcmp(ch->channel_name, names[k])) {
-                    ch->decode_to_ptr =
-                        (uint8_t *)(out + (size_t)k * w * h + (size_t)(chunk.start_y - dw.min.y) * (size_t)w);
-                    ++found;
-                }
-            ch->user_pixel_stride = (int32_t)sizeof(float);
-            ch->user_line_stride = (int32_t)sizeof(float) * w;
-            ch->user_bytes_per_element = (int16_t)sizeof(float);
-            ch->user_data_type = EXR_PIXEL_FLOAT;
-        }
-        if (first) assert_int_equal(exr_decoding_choose_default_routines(f, 0, &dec), EXR_ERR_SUCCESS);
-        assert_int_equal(exr_decoding_run(f, 0, &dec), EXR_ERR_SUCCESS);
-    }
-    assert_int_equal(found, n); /* every name is a channel of the file */
-    exr_decoding_destroy(f, &dec);
-    exr_finish(&f);
-}
 
 /* film.aovs: an emissive, scattering box in front of a lit plane, two lights
  * in groups 0 and 1, two bounces. In every pixel the layers sum to the
