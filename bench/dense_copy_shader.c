@@ -7,10 +7,11 @@
 #include <string.h>
 
 #include "dense_copy_shader.h"
+#include "forward.h"
 
 typedef struct dense_copy {
-    const dc_shader_desc *inner_desc; /* set once the wrapped instance exists */
-    void *inner;            /* the wrapped shader's instance: every callback but eval() */
+    forward_target inner;   /* first: the wrapped shader and instance, which answer every callback
+                               but eval() (desc set once the instance exists) */
     float origin[3];        /* object-space position of node (0, 0, 0) */
     float inv_spacing[3];   /* nodes per object-space unit along each axis */
     int32_t n[3];           /* nodes per axis, >= 2 */
@@ -111,7 +112,7 @@ static int sample_with(const dc_init_args *args, const dc_shader_desc *inner, vo
 static int sample_nodes(const dc_init_args *args, const dc_shader_desc *inner, dense_copy *d)
 {
     const int interp = find_param(inner, "interpolation", DC_PARAM_STRING);
-    void *reader = d->inner;
+    void *reader = d->inner.instance;
     if (interp >= 0) {
         static const char *const nearest = "nearest";
         const void **values = (const void **)malloc(inner->param_count * sizeof *values);
@@ -127,7 +128,7 @@ static int sample_nodes(const dc_init_args *args, const dc_shader_desc *inner, d
         if (st != DC_OK) return 0;
     }
     const int ok = sample_with(args, inner, reader, d);
-    if (reader != d->inner && inner->release) inner->release(reader);
+    if (reader != d->inner.instance && inner->release) inner->release(reader);
     return ok;
 }
 
@@ -136,7 +137,7 @@ static int sample_nodes(const dc_init_args *args, const dc_shader_desc *inner, d
 static int make_lattice(const dc_init_args *args, const dc_shader_desc *inner, dense_copy *d)
 {
     float lower[3], upper[3];
-    dc_bounds_args ba = {DC_ABI_HEADER(dc_bounds_args), d->inner, lower, upper};
+    dc_bounds_args ba = {DC_ABI_HEADER(dc_bounds_args), d->inner.instance, lower, upper};
     if (inner->bounds(&ba) != DC_OK) return 0;
     const float scale = step_scale(args, inner);
     for (int k = 0; k < 3; ++k) {
@@ -146,7 +147,7 @@ static int make_lattice(const dc_init_args *args, const dc_shader_desc *inner, d
     }
     for (int k = 0; k < 3; ++k) {
         const float extent = upper[k] - lower[k], dir[3] = {k == 0, k == 1, k == 2};
-        dc_interval_args ia = {DC_ABI_HEADER(dc_interval_args), d->inner, lower, dir, 0.0f, extent};
+        dc_interval_args ia = {DC_ABI_HEADER(dc_interval_args), d->inner.instance, lower, dir, 0.0f, extent};
         const double cells = floor((double)inner->samples(&ia) / scale + 0.5);
         if (!(extent > 0.0f) || !(cells >= 1.0) || cells > 65536.0) {
             say(args, "dense copy: the wrapped shader's bounds or sample counts give no lattice");
@@ -167,7 +168,7 @@ static void dense_copy_release(void *instance)
 {
     dense_copy *d = (dense_copy *)instance;
     if (!d) return;
-    if (d->inner_desc && d->inner_desc->release) d->inner_desc->release(d->inner);
+    if (d->inner.desc && d->inner.desc->release) d->inner.desc->release(d->inner.instance);
     free(d->sigma_t);
     free(d);
 }
@@ -179,13 +180,13 @@ static dc_status dense_copy_init(const dc_init_args *args)
     if (!d) return DC_ERROR_OUT_OF_MEMORY;
     dc_init_args a = *args;
     a.shader = inner;
-    a.instance = &d->inner;
+    a.instance = &d->inner.instance;
     const dc_status st = inner->init(&a);
     if (st != DC_OK) {
         free(d);
         return st;
     }
-    d->inner_desc = inner;
+    d->inner.desc = inner;
     if (!make_lattice(args, inner, d) || !sample_nodes(args, inner, d)) {
         dense_copy_release(d);
         return DC_ERROR_UNSUPPORTED;
@@ -232,47 +233,6 @@ static void dense_copy_eval(const dc_eval_args *args)
     }
 }
 
-/* Everything that places steps is the wrapped shader's. */
-static dc_status dense_copy_bounds(const dc_bounds_args *args)
-{
-    const dense_copy *d = (const dense_copy *)args->instance;
-    dc_bounds_args a = *args;
-    a.instance = d->inner;
-    return d->inner_desc->bounds(&a);
-}
-
-static uint32_t dense_copy_samples(const dc_interval_args *args)
-{
-    const dense_copy *d = (const dense_copy *)args->instance;
-    dc_interval_args a = *args;
-    a.instance = d->inner;
-    return d->inner_desc->samples(&a);
-}
-
-static dc_status dense_copy_majorant(const dc_interval_args *args, float *out)
-{
-    const dense_copy *d = (const dense_copy *)args->instance;
-    dc_interval_args a = *args;
-    a.instance = d->inner;
-    return d->inner_desc->majorant(&a, out);
-}
-
-static dc_status dense_copy_spans(const dc_spans_args *args)
-{
-    const dense_copy *d = (const dense_copy *)args->instance;
-    dc_spans_args a = *args;
-    a.instance = d->inner;
-    return d->inner_desc->spans(&a);
-}
-
-static dc_status dense_copy_phase(const dc_phase_args *args)
-{
-    const dense_copy *d = (const dense_copy *)args->instance;
-    dc_phase_args a = *args;
-    a.instance = d->inner;
-    return d->inner_desc->phase(&a);
-}
-
 void dense_copy_shader_init(dense_copy_shader *dc, const dc_shader_desc *inner)
 {
     memset(dc, 0, sizeof *dc);
@@ -284,12 +244,13 @@ void dense_copy_shader_init(dense_copy_shader *dc, const dc_shader_desc *inner)
                     "array, read back by trilinear interpolation; every other callback is the wrapped one.";
     dc->desc.init = dense_copy_init;
     dc->desc.release = dense_copy_release;
-    dc->desc.bounds = dense_copy_bounds;
-    dc->desc.samples = dense_copy_samples;
+    /* Everything that places steps is the wrapped shader's. */
+    dc->desc.bounds = forward_bounds;
+    dc->desc.samples = forward_samples;
     dc->desc.eval = dense_copy_eval;
-    dc->desc.majorant = inner->majorant ? dense_copy_majorant : NULL;
-    dc->desc.phase = inner->phase ? dense_copy_phase : NULL;
-    dc->desc.spans = inner->spans ? dense_copy_spans : NULL;
+    dc->desc.majorant = inner->majorant ? forward_majorant : NULL;
+    dc->desc.phase = inner->phase ? forward_phase : NULL;
+    dc->desc.spans = inner->spans ? forward_spans : NULL;
     dc->shaders[0] = &dc->desc;
     dc_plugin_desc p = {DC_ABI_HEADER(dc_plugin_desc), dc->name, "1.0.0", dc->shaders, 1};
     dc->plugin = p;

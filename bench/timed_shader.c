@@ -6,11 +6,12 @@
 #include <string.h>
 #include <time.h>
 
+#include "forward.h"
 #include "timed_shader.h"
 
 typedef struct timed_instance {
+    forward_target inner; /* first: the forward_*() callbacks read it */
     timed_shader *ts;
-    void *inner;
 } timed_instance;
 
 /* A monotonic clock: cheap to read (the thread CPU clock costs a system
@@ -31,9 +32,10 @@ static dc_status timed_init(const dc_init_args *args)
     timed_instance *ti = (timed_instance *)calloc(1, sizeof *ti);
     if (!ti) return DC_ERROR_OUT_OF_MEMORY;
     ti->ts = ts;
+    ti->inner.desc = ts->inner;
     dc_init_args inner = *args;
     inner.shader = ts->inner;
-    inner.instance = &ti->inner;
+    inner.instance = &ti->inner.instance;
     dc_status st = ts->inner->init(&inner);
     if (st != DC_OK) {
         free(ti);
@@ -47,16 +49,8 @@ static void timed_release(void *instance)
 {
     timed_instance *ti = (timed_instance *)instance;
     if (!ti) return;
-    if (ti->ts->inner->release) ti->ts->inner->release(ti->inner);
+    if (ti->inner.desc->release) ti->inner.desc->release(ti->inner.instance);
     free(ti);
-}
-
-static dc_status timed_bounds(const dc_bounds_args *args)
-{
-    const timed_instance *ti = (const timed_instance *)args->instance;
-    dc_bounds_args a = *args;
-    a.instance = ti->inner;
-    return ti->ts->inner->bounds(&a);
 }
 
 static void count_call(uint64_t *ns, uint64_t *calls, uint64_t t0, uint64_t t1)
@@ -68,10 +62,8 @@ static void count_call(uint64_t *ns, uint64_t *calls, uint64_t t0, uint64_t t1)
 static uint32_t timed_samples(const dc_interval_args *args)
 {
     const timed_instance *ti = (const timed_instance *)args->instance;
-    dc_interval_args a = *args;
-    a.instance = ti->inner;
     const uint64_t t0 = now_ns();
-    const uint32_t n = ti->ts->inner->samples(&a);
+    const uint32_t n = forward_samples(args);
     count_call(&ti->ts->samples_ns, &ti->ts->samples_calls, t0, now_ns());
     return n;
 }
@@ -79,10 +71,8 @@ static uint32_t timed_samples(const dc_interval_args *args)
 static dc_status timed_majorant(const dc_interval_args *args, float *out)
 {
     const timed_instance *ti = (const timed_instance *)args->instance;
-    dc_interval_args a = *args;
-    a.instance = ti->inner;
     const uint64_t t0 = now_ns();
-    const dc_status st = ti->ts->inner->majorant(&a, out);
+    const dc_status st = forward_majorant(args, out);
     count_call(&ti->ts->majorant_ns, &ti->ts->majorant_calls, t0, now_ns());
     return st;
 }
@@ -90,30 +80,19 @@ static dc_status timed_majorant(const dc_interval_args *args, float *out)
 static dc_status timed_spans(const dc_spans_args *args)
 {
     const timed_instance *ti = (const timed_instance *)args->instance;
-    dc_spans_args a = *args;
-    a.instance = ti->inner;
     const uint64_t t0 = now_ns();
-    const dc_status st = ti->ts->inner->spans(&a);
+    const dc_status st = forward_spans(args);
     count_call(&ti->ts->spans_ns, &ti->ts->spans_calls, t0, now_ns());
     return st;
-}
-
-/* Called at commit, not per ray: forwarded untimed. */
-static dc_status timed_phase(const dc_phase_args *args)
-{
-    const timed_instance *ti = (const timed_instance *)args->instance;
-    dc_phase_args a = *args;
-    a.instance = ti->inner;
-    return ti->ts->inner->phase(&a);
 }
 
 static void timed_eval(const dc_eval_args *args)
 {
     const timed_instance *ti = (const timed_instance *)args->instance;
     dc_eval_args a = *args;
-    a.instance = ti->inner;
+    a.instance = ti->inner.instance;
     const uint64_t t0 = now_ns();
-    ti->ts->inner->eval(&a);
+    ti->inner.desc->eval(&a);
     const uint64_t t1 = now_ns();
     __atomic_fetch_add(&ti->ts->eval_ns, t1 - t0, __ATOMIC_RELAXED);
     __atomic_fetch_add(&ti->ts->eval_calls, 1, __ATOMIC_RELAXED);
@@ -149,11 +128,11 @@ void timed_shader_init(timed_shader *ts, const dc_shader_desc *inner)
     ts->desc.help = "Timing shim: forwards to the wrapped shader and times its eval().";
     ts->desc.init = timed_init;
     ts->desc.release = timed_release;
-    ts->desc.bounds = timed_bounds;
+    ts->desc.bounds = forward_bounds; /* bounds and phase: called at commit, not timed */
     ts->desc.samples = timed_samples;
     ts->desc.eval = timed_eval;
     ts->desc.majorant = inner->majorant ? timed_majorant : NULL;
-    ts->desc.phase = inner->phase ? timed_phase : NULL;
+    ts->desc.phase = inner->phase ? forward_phase : NULL;
     ts->desc.spans = inner->spans ? timed_spans : NULL;
     ts->shaders[0] = &ts->desc;
     dc_plugin_desc p = {DC_ABI_HEADER(dc_plugin_desc), ts->name, "1.0.0", ts->shaders, 1};
