@@ -242,6 +242,14 @@ int setup(void **)
         face->setName("density");
         face->tree().setValue(openvdb::Coord(103, 3, 5), 1.0f);
         write_grids(path_of("face_voxel.vdb"), {face});
+        /* The one voxel and another 2048 voxels away on every axis: a box of
+         * 257^3 bricks, too many for the shader's brick array, so its spans
+         * walk the tree. */
+        openvdb::FloatGrid::Ptr far = openvdb::FloatGrid::create(0.0f);
+        far->setName("density");
+        far->tree().setValue(openvdb::Coord(100, 3, 5), 1.0f);
+        far->tree().setValue(openvdb::Coord(2148, 2051, 2053), 1.0f);
+        write_grids(path_of("far_voxels.vdb"), {far});
     }
 
     /* Motion: the linear block (voxel 0.5) with a uniform velocity, the
@@ -682,14 +690,15 @@ void test_spans_cover_what_is_there(void **)
  * cell i spanning [i - 0.5, i + 0.5)). Inside its brick, the span is that
  * brick alone: no sample outside it reads the voxel. On the brick's +x
  * face, the brick beyond that face joins it (a sample there reads one
- * voxel back). A ray past the voxel gets none. */
+ * voxel back). A ray past the voxel gets none. The same through the tree
+ * walk, where the bricks are too many for an array. */
 void test_spans_of_one_voxel(void **)
 {
     const float org[3] = {-50.0f, 3.0f, 5.0f}, dir[3] = {1.0f, 0.0f, 0.0f};
     const float past[3] = {-50.0f, 40.0f, 5.0f};
-    const char *files[2] = {"one_voxel.vdb", "face_voxel.vdb"};
-    const float ends[2] = {103.5f, 111.5f}; /* brick 12: index [95.5, 103.5); 12..13: [95.5, 111.5) */
-    for (int f = 0; f < 2; ++f) {
+    const char *files[3] = {"one_voxel.vdb", "face_voxel.vdb", "far_voxels.vdb"};
+    const float ends[3] = {103.5f, 111.5f, 103.5f}; /* brick 12: index [95.5, 103.5); 12..13: [95.5, 111.5) */
+    for (int f = 0; f < 3; ++f) {
         vdbt_instance inst = open_ok(path_of(files[f]), {{"density_scale", "2"}});
         dc_span spans[SPAN_ROOM];
         uint32_t count = 0;

@@ -44,6 +44,58 @@ struct SampledGrid {
     openvdb::math::Mat4d to_index; /* world -> index (the map is linear) */
 };
 
+/* A coarse grid of positive brick values over the bounding box of its
+ * active values, as a flat array: the span walk reads one value per brick
+ * it crosses, and an array read costs a fraction of a tree accessor's.
+ * Outside the box every brick reads 0. */
+class BrickArray {
+public:
+    /* Bricks a box may hold (64 MB of floats); a larger one is walked
+     * through the tree instead. */
+    static constexpr uint64_t MAX_BRICKS = uint64_t(1) << 24;
+
+    /* Copy coarse's active values; false (and nothing kept) when its box
+     * holds more than MAX_BRICKS. */
+    bool build(const FloatGrid &coarse)
+    {
+        const openvdb::CoordBBox box = coarse.evalActiveVoxelBoundingBox();
+        if (box.empty()) return true; /* dim_ 0: every brick reads 0 */
+        const uint64_t volume = uint64_t(box.dim()[0]) * uint64_t(box.dim()[1]) * uint64_t(box.dim()[2]);
+        if (volume > MAX_BRICKS) return false;
+        min_ = box.min();
+        for (int k = 0; k < 3; ++k) dim_[k] = unsigned(box.dim()[k]);
+        values_.assign(size_t(volume), 0.0f);
+        for (auto it = coarse.tree().cbeginValueOn(); it; ++it) {
+            openvdb::CoordBBox b;
+            it.getBoundingBox(b);
+            b.intersect(box);
+            for (int x = b.min()[0]; x <= b.max()[0]; ++x)
+                for (int y = b.min()[1]; y <= b.max()[1]; ++y)
+                    for (int z = b.min()[2]; z <= b.max()[2]; ++z)
+                        values_[index(unsigned(x - min_[0]), unsigned(y - min_[1]), unsigned(z - min_[2]))] = *it;
+        }
+        return true;
+    }
+
+    float at(const openvdb::Coord &c) const
+    {
+        /* unsigned: below the box wraps to far above it */
+        const unsigned x = unsigned(c[0] - min_[0]), y = unsigned(c[1] - min_[1]), z = unsigned(c[2] - min_[2]);
+        if (x >= dim_[0] || y >= dim_[1] || z >= dim_[2]) return 0.0f;
+        return values_[index(x, y, z)];
+    }
+
+private:
+    size_t index(unsigned x, unsigned y, unsigned z) const
+    {
+        return (size_t(x) * dim_[1] + y) * dim_[2] + z;
+    }
+
+    openvdb::Coord min_;
+    unsigned dim_[3] = {0, 0, 0};
+    std::vector<float> values_;
+};
+
 struct Volume::Impl {
     Settings settings;
     const dc_host *host = nullptr;
@@ -59,6 +111,9 @@ struct Volume::Impl {
      * many bricks as a lookup point moves), and the same for the emission
      * grid; null when spans are not offered. */
     FloatGrid::Ptr reach, emission_reach;
+    /* The same as arrays, when both fit (dense_reach set). */
+    bool dense_reach = false;
+    BrickArray reach_array, emission_reach_array;
     vdb_blackbody_table blackbody;
     /* Velocity blur: the grid (null when off), its world-to-index map, and
      * the furthest any lookup point is moved within the shutter (object
@@ -520,6 +575,9 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
                 else impl->reach.reset();
             }
         }
+        if (impl->reach)
+            impl->dense_reach = impl->reach_array.build(*impl->reach) &&
+                                (!impl->emission_reach || impl->emission_reach_array.build(*impl->emission_reach));
     }
     if (impl->temperature.grid) vdb_blackbody_table_init(&impl->blackbody);
     return std::unique_ptr<Volume>(new Volume(std::move(impl)));
@@ -561,14 +619,39 @@ float Volume::majorant(const float org[3], const float dir[3], float t0, float t
     return std::min(m * impl_->settings.density_scale, impl_->max_sigma_t);
 }
 
-int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc_span *out,
-                  uint32_t capacity) const
+namespace {
+
+/* Brick values read through a tree accessor (boxes too large for a
+ * BrickArray). */
+class TreeBricks {
+public:
+    explicit TreeBricks(const FloatGrid &coarse) : acc_(coarse.getConstUnsafeAccessor()) {}
+    float at(const openvdb::Coord &c) { return acc_.getValue(c); }
+
+private:
+    FloatGrid::ConstUnsafeAccessor acc_;
+};
+
+/* An array's reads, in the walk's interface. */
+class ArrayBricks {
+public:
+    explicit ArrayBricks(const BrickArray &a) : array_(a) {}
+    float at(const openvdb::Coord &c) const { return array_.at(c); }
+
+private:
+    const BrickArray &array_;
+};
+
+/* The DDA of max_along over the bricks from a to b (index space), s in
+ * [0, 1] along the way mapped to [t0, t1]: runs of bricks where reach (or
+ * emission, if given) is above 0 become spans, their majorant the max of
+ * reach over the run times scale; at most capacity (the last grows to hold
+ * the rest). Sample counts are left to the caller. Returns how many, or -1
+ * for a walk too long or out of range. */
+template <class Bricks>
+int walk_spans(Bricks &reach, Bricks *emission, const Vec3d &a, const Vec3d &b, float t0, float t1, double scale,
+               dc_span *out, uint32_t capacity)
 {
-    if (!impl_->reach || capacity < 2) return -1;
-    const openvdb::math::Transform &xf = impl_->density.grid->transform();
-    const Vec3d o(org[0], org[1], org[2]), d(dir[0], dir[1], dir[2]);
-    const Vec3d a = xf.worldToIndex(o + d * (double)t0), b = xf.worldToIndex(o + d * (double)t1);
-    /* The DDA of max_along, over bricks: s in [0, 1] along a -> b. */
     const double size = double(1 << BRICK_LOG2);
     const Vec3d u0 = (a + Vec3d(0.5)) / size, u1 = (b + Vec3d(0.5)) / size, du = u1 - u0;
     int cell[3], last[3], step[3];
@@ -586,16 +669,14 @@ int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc
         s_next[k] = du[k] != 0 ? (boundary - u0[k]) / du[k] : INFINITY;
     }
     if (walk > 65536) return -1;
-    auto reach = impl_->reach->getConstUnsafeAccessor();
-    const FloatGrid *em = impl_->emission_reach.get();
-    const double scale = impl_->settings.density_scale, len = (double)t1 - (double)t0;
+    const double len = (double)t1 - (double)t0;
     uint32_t n = 0;
     double s = 0.0;
     bool open = false;
     for (long i = 0; i < walk; ++i) {
         const openvdb::Coord c(cell[0], cell[1], cell[2]);
-        const float m = reach.getValue(c);
-        const bool occupied = m > 0.0f || (em && em->tree().getValue(c) > 0.0f);
+        const float m = reach.at(c);
+        const bool occupied = m > 0.0f || (emission && emission->at(c) > 0.0f);
         const int k = s_next[0] < s_next[1] ? (s_next[0] < s_next[2] ? 0 : 2) : (s_next[1] < s_next[2] ? 1 : 2);
         const bool end = (cell[0] == last[0] && cell[1] == last[1] && cell[2] == last[2]) || i + 1 == walk;
         const double s_out = end ? 1.0 : std::min(s_next[k], 1.0);
@@ -621,14 +702,37 @@ int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc
         s_next[k] += s_delta[k];
     }
     if (open) ++n;
-    for (uint32_t k = 0; k < n; ++k) {
+    return (int)n;
+}
+
+} // namespace
+
+int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc_span *out,
+                  uint32_t capacity) const
+{
+    if (!impl_->reach || capacity < 2) return -1;
+    const openvdb::math::Transform &xf = impl_->density.grid->transform();
+    const Vec3d o(org[0], org[1], org[2]), d(dir[0], dir[1], dir[2]);
+    const Vec3d a = xf.worldToIndex(o + d * (double)t0), b = xf.worldToIndex(o + d * (double)t1);
+    const double scale = impl_->settings.density_scale;
+    int n;
+    if (impl_->dense_reach) {
+        ArrayBricks reach(impl_->reach_array), emission(impl_->emission_reach_array);
+        n = walk_spans(reach, impl_->emission_reach ? &emission : nullptr, a, b, t0, t1, scale, out, capacity);
+    } else {
+        TreeBricks reach(*impl_->reach);
+        std::unique_ptr<TreeBricks> emission;
+        if (impl_->emission_reach) emission.reset(new TreeBricks(*impl_->emission_reach));
+        n = walk_spans(reach, emission.get(), a, b, t0, t1, scale, out, capacity);
+    }
+    for (int k = 0; k < n; ++k) {
         if (k == 0) out[k].t0 = std::max(out[k].t0, t0);
         out[k].t1 = std::min(out[k].t1, t1);
         out[k].samples = samples(org, dir, out[k].t0, out[k].t1);
         /* rounding of eval's d * density_scale, never above the global bound */
         out[k].majorant = std::min(out[k].majorant * (1.0f + 1e-5f), impl_->max_sigma_t);
     }
-    return (int)n;
+    return n;
 }
 
 /* One grid's reconstruction at a world point: the grid's world-to-index
