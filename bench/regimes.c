@@ -22,9 +22,12 @@
  *     16+ rays per pixel over the pixel's area.
  *
  * Reference step rates: the cloud's mean is within 0.1% of the unbiased
- * estimator's at rate 2 (0.02% at 4); the dense smoke needs rate 8 (its
- * bias falls about 4x per halving of the step: 21% at 0.5, 6% at 1, 1% at
- * 2). Images are small because the time to an error level grows with the
+ * estimator's at rate 2 (0.02% at 4); the dense smoke's bias falls about
+ * 4x per halving of the step (21% at 0.5, 6% at 1, 1% at 2), and its
+ * reference takes rate 16 with an unbiased check to 1.5% noise: at rate 8
+ * with a check to 3% the bound on the reference's per-pixel error was
+ * 2.3%, too loose for the 1% level (rate 8 and 16 differ by 0.65% RMS).
+ * Images are small because the time to an error level grows with the
  * pixel count while the relative error does not.
  */
 #include <stddef.h>
@@ -69,7 +72,7 @@ static const regime regimes[] = {
      {MEDIUM_CLOUD, 0, 0.05f, 0.95f, 0.3f, 0, NULL, 0, 0.0f}, stage_c, 12, 12, 0, 64, 0, 64, 8, 0.5f, 0.0f, 0, 0.006, 0.0,
      {0.25f, 0.5f, 1}, 3, {1, 4}, 2, {0.125f, 0.25f, 0.5f}, 3, DC_DISTANCE_SCATTER, 1},
     {'d', "d_dense_smoke", "smoke.vdb, optical depth > 10, 1 sphere light, 16+ rays per pixel",
-     {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 0, 0.0f}, stage_d, 12, 16, 0, 16, 0, 0, 0, 1.0f, 8.0f, 16, 0.004, 0.03,
+     {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 0, 0.0f}, stage_d, 12, 16, 0, 16, 0, 0, 0, 1.0f, 16.0f, 16, 0.004, 0.015,
      {1, 2, 4}, 3, {4, 16}, 2, {1, 2, 4}, 3, DC_DISTANCE_SCATTER, 0},
     {'e', "e_lamp_in_fog", "noise cloud in thin fog, a point lamp and a narrow spot in the fog, 16+ rays per pixel",
      {MEDIUM_FOG_CLOUD, 0, 6.0f, 0.9f, 0.3f, 0, NULL, 0, 0.08f}, stage_e, 24, 16, 0, 16, 0, 0, 0, 1.0f, 2.0f, 16, 0.0025,
