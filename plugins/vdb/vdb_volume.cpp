@@ -720,10 +720,9 @@ int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc
         ArrayBricks reach(impl_->reach_array), emission(impl_->emission_reach_array);
         n = walk_spans(reach, impl_->emission_reach ? &emission : nullptr, a, b, t0, t1, scale, out, capacity);
     } else {
-        TreeBricks reach(*impl_->reach);
-        std::unique_ptr<TreeBricks> emission;
-        if (impl_->emission_reach) emission.reset(new TreeBricks(*impl_->emission_reach));
-        n = walk_spans(reach, emission.get(), a, b, t0, t1, scale, out, capacity);
+        /* on the stack, as the arrays: no allocation per ray */
+        TreeBricks reach(*impl_->reach), emission(impl_->emission_reach ? *impl_->emission_reach : *impl_->reach);
+        n = walk_spans(reach, impl_->emission_reach ? &emission : nullptr, a, b, t0, t1, scale, out, capacity);
     }
     for (int k = 0; k < n; ++k) {
         if (k == 0) out[k].t0 = std::max(out[k].t0, t0);
