@@ -34,7 +34,8 @@ static void usage(FILE *out)
             "                   brute_force,tracking (default all but decoupled_mis, which\n"
             "                   runs only when named and where a regime has a sphere light;\n"
             "                   speed-ups need brute_force, the equiangular ratio decoupled\n"
-            "                   and decoupled_equiangular)\n"
+            "                   and decoupled_equiangular); the dense_copy section runs\n"
+            "                   the decoupled and brute_force renders named here\n"
             "  --guide-rate R   step rate of the guide's shadow rays relative to the shadow\n"
             "                   step rate, (0, 1] (default 0.25)\n"
             "  --quick          smaller sweeps: checks the harness, not the library\n");

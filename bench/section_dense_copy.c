@@ -31,6 +31,16 @@ static dc_status make_scene(const bench_options *opt, medium_kind medium, scene 
     return DC_OK;
 }
 
+/* Whether --estimators names this run (no list: every run). */
+static int wants_run(const bench_options *opt, const char *name)
+{
+    if (!opt->estimators) return 1;
+    const size_t n = strlen(name);
+    for (const char *p = opt->estimators; (p = strstr(p, name)); p += n)
+        if ((p == opt->estimators || p[-1] == ',') && (p[n] == ',' || p[n] == '\0')) return 1;
+    return 0;
+}
+
 static double sigma_t(const dc_segment *s) { return (double)s->sigma_s[0] + s->sigma_a[0]; }
 
 /* The largest difference of extinction between the two scenes at any step
@@ -144,6 +154,7 @@ int section_dense_copy(const bench_options *opt, results *res)
     printf("%-12s %10s %10s %8s %12s %12s %10s\n", "estimator", "vdb ms", "dense ms", "vdb/dense", "points vdb",
            "points dense", "image diff");
     for (size_t i = 0; i < sizeof runs / sizeof runs[0] && !bad; ++i) {
+        if (!wants_run(opt, runs[i].name)) continue;
         render_settings rs;
         render_settings_init(&rs);
         rs.estimator = runs[i].est;

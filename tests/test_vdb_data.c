@@ -194,6 +194,76 @@ static void test_embergen_fire(void **state)
     vdbt_close(&inst);
 }
 
+/* The brick pools (vdb_pool.h) read what the tree reader reads, bit for
+ * bit: the same files opened with brick_pool_mb 0 (every grid through its
+ * tree) and with the default, evaluated at the same points, trilinear and
+ * nearest, density, emission and temperature. Points are along random
+ * rays across each file's bounds at a third of a voxel, in batches of 64
+ * as a march hands them over, plus points past the bounds. */
+static void compare_pool(const char *file, const vdbt_param *extra, int n, const char *what)
+{
+    for (int nearest = 0; nearest < 2; ++nearest) {
+        vdbt_param p[8];
+        memcpy(p, extra, (size_t)n * sizeof *p);
+        p[n].name = "interpolation";
+        p[n].value = nearest ? "nearest" : "trilinear";
+        p[n + 1].name = "brick_pool_mb";
+        p[n + 1].value = "0";
+        vdbt_instance pool = open_ok(file, p, n + 1), tree = open_ok(file, p, n + 2);
+        float lo[3], hi[3];
+        vdbt_bounds(&pool, lo, hi);
+        enum { POINTS = 64 * 1024 };
+        static float x[POINTS], y[POINTS], z[POINTS], st[2][POINTS], le[2][3 * POINTS];
+        uint32_t h = 7u;
+        for (int i = 0; i < POINTS; i += 64) {
+            float a[3], b[3];
+            for (int k = 0; k < 3; ++k) {
+                const float ext = hi[k] - lo[k];
+                h = h * 1664525u + 1013904223u;
+                a[k] = lo[k] - 0.05f * ext + 1.1f * ext * (float)((h >> 8) * (1.0 / 16777216.0));
+                h = h * 1664525u + 1013904223u;
+                b[k] = lo[k] - 0.05f * ext + 1.1f * ext * (float)((h >> 8) * (1.0 / 16777216.0));
+            }
+            for (int j = 0; j < 64; ++j) {
+                const float s = (float)j / 64.0f;
+                x[i + j] = a[0] + s * (b[0] - a[0]);
+                y[i + j] = a[1] + s * (b[1] - a[1]);
+                z[i + j] = a[2] + s * (b[2] - a[2]);
+            }
+        }
+        vdbt_eval(&pool, POINTS, x, y, z, st[0], NULL, le[0]);
+        vdbt_eval(&tree, POINTS, x, y, z, st[1], NULL, le[1]);
+        int nonzero = 0;
+        for (int i = 0; i < POINTS; ++i) {
+            if (memcmp(&st[0][i], &st[1][i], sizeof(float)) != 0 || memcmp(&le[0][3 * i], &le[1][3 * i], 3 * sizeof(float)) != 0)
+                fail_msg("%s, %s: point (%.9g, %.9g, %.9g): pool %.9g (%.9g %.9g %.9g), tree %.9g (%.9g %.9g %.9g)", what,
+                         p[n].value, x[i], y[i], z[i], st[0][i], le[0][3 * i], le[0][3 * i + 1], le[0][3 * i + 2],
+                         st[1][i], le[1][3 * i], le[1][3 * i + 1], le[1][3 * i + 2]);
+            nonzero += st[0][i] > 0.0f || le[0][3 * i] > 0.0f;
+        }
+        printf("  %s, %s: %d points, %d non-zero, pool and tree reads identical\n", what, p[n].value, POINTS, nonzero);
+        assert_true(nonzero > POINTS / 50);
+        vdbt_close(&pool);
+        vdbt_close(&tree);
+    }
+}
+
+static void test_brick_pool_equals_tree(void **state)
+{
+    (void)state;
+    require_data();
+    const vdbt_param cloud[] = {{"density_scale", "0.05"}};
+    compare_pool(wdas, cloud, 1, "WDAS cloud");
+    const vdbt_param plume[] = {{"density_scale", "2"}};
+    compare_pool(smoke, plume, 1, "smoke");
+    const vdbt_param flames[] = {{"density_grid", "temperature"},
+                                 {"emission_grid", "flames"},
+                                 {"temperature_grid", "temperature"},
+                                 {"temperature_scale", "1500"},
+                                 {"temperature_offset", "500"}};
+    compare_pool(fire, flames, 5, "fire (temperature as density, flames, temperature)");
+}
+
 /* A directional light: radiance 1 from above and to the side. */
 static int sun(void *user, const float P[3], const float u[3], dc_light_sample *out)
 {
@@ -443,6 +513,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_wdas_cloud),
         cmocka_unit_test(test_smoke),
         cmocka_unit_test(test_embergen_fire),
+        cmocka_unit_test(test_brick_pool_equals_tree),
         cmocka_unit_test(test_wdas_render),
         cmocka_unit_test(test_wdas_threads),
         cmocka_unit_test(test_wdas_reference_estimator),

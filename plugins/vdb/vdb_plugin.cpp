@@ -37,6 +37,7 @@ enum {
     P_VELOCITY_TIME,
     P_SHUTTER_OPEN,
     P_SHUTTER_CLOSE,
+    P_BRICK_POOL_MB,
     P_PHASE,
     P_COUNT = P_PHASE + PHASE_PARAM_COUNT
 };
@@ -124,6 +125,11 @@ const dc_param_desc params[P_COUNT] = {
     float_param("shutter_close", 1.0f, 0, 0.0, 0.0,
                 "Latest ray time the volume moves to; later times read as this one.",
                 "Shutter close", "Motion"),
+    float_param("brick_pool_mb", 1024.0f, MIN, 0.0, 0.0,
+                "Memory (MB) the grids may take as flat arrays of 9^3-voxel blocks that lookups read "
+                "instead of the tree (the same values, several times faster); a grid whose blocks do "
+                "not fit, and every grid at 0, is read through its tree.",
+                "Brick pool (MB)", "Sampling"),
     PHASE_PARAM_DESCS("Phase"),
 };
 
@@ -215,6 +221,7 @@ dcvdb::Settings read_settings(const dc_init_args *args, const std::string &label
     s.velocity_time = float_value(args, P_VELOCITY_TIME);
     s.shutter_open = float_value(args, P_SHUTTER_OPEN);
     s.shutter_close = float_value(args, P_SHUTTER_CLOSE);
+    s.brick_pool_mb = float_value(args, P_BRICK_POOL_MB);
     for (int p : {P_VELOCITY_SCALE, P_VELOCITY_TIME, P_SHUTTER_OPEN, P_SHUTTER_CLOSE})
         if (!std::isfinite(float_value(args, p)))
             throw dcvdb::Error(DC_ERROR_INVALID_ARGUMENT,

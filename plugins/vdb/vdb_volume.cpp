@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <climits>
 #include <map>
 #include <sstream>
 #include <utility>
@@ -28,6 +29,7 @@
 
 #include "vdb_blackbody.h"
 #include "vdb_file.h"
+#include "vdb_pool.h"
 #include "vdb_reader.h"
 
 namespace dcvdb {
@@ -42,7 +44,150 @@ struct SampledGrid {
     FloatGrid::ConstPtr grid;
     std::string name;
     openvdb::math::Mat4d to_index; /* world -> index (the map is linear) */
+    /* The grid's map, held here so that samples() reads it without the
+     * reference-count traffic of Transform::baseMap()'s shared_ptr copy. */
+    openvdb::math::MapBase::ConstPtr map;
+    /* The grid's values as dense blocks (vdb_pool.h), when built: eval
+     * reads them instead of the tree. */
+    BrickPool pool;
+
+    /* to_index applied to a point, as Mat4d::transform computes it (the
+     * same products and sums in the same order), inlined. */
+    void index_of(double x, double y, double z, double &i, double &j, double &k) const
+    {
+        const double *m = to_index.asPointer();
+        i = x * m[0] + y * m[4] + z * m[8] + m[12];
+        j = x * m[1] + y * m[5] + z * m[9] + m[13];
+        k = x * m[2] + y * m[6] + z * m[10] + m[14];
+    }
 };
+
+namespace {
+
+uint32_t float_bits(float v)
+{
+    uint32_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+}
+
+} // namespace
+
+bool BrickPool::build(const FloatGrid &grid, uint64_t max_bytes)
+{
+    index_.clear();
+    pool_.clear();
+    background_ = grid.background();
+    const uint32_t bg = float_bits(background_);
+    const FloatGrid::TreeType &tree = grid.tree();
+    /* The bricks holding a leaf or a tile of another value than the background. */
+    openvdb::Coord lo(INT32_MAX), hi(INT32_MIN);
+    bool any = false;
+    for (auto it = tree.cbeginLeaf(); it; ++it) {
+        const openvdb::Coord b = it->origin() >> 3;
+        lo.minComponent(b);
+        hi.maxComponent(b);
+        any = true;
+    }
+    auto tiles = tree.cbeginValueAll();
+    tiles.setMaxDepth(FloatGrid::TreeType::ValueAllCIter::LEAF_DEPTH - 1); /* tiles only */
+    for (; tiles; ++tiles) {
+        if (float_bits(*tiles) == bg) continue;
+        openvdb::CoordBBox box;
+        tiles.getBoundingBox(box);
+        lo.minComponent(box.min() >> 3);
+        hi.maxComponent(box.max() >> 3);
+        any = true;
+    }
+    if (!any) lo = hi = openvdb::Coord(0);
+    /* The bricks below, whose blocks reach into the data (block lo - 1
+     * reads voxel 8 lo). */
+    lo.offset(-1);
+    uint64_t volume = 1;
+    for (int k = 0; k < 3; ++k) {
+        const int64_t d = int64_t(hi[k]) - int64_t(lo[k]) + 1;
+        if (d <= 0 || d > int64_t(MAX_BRICKS)) return false;
+        volume *= uint64_t(d);
+        if (volume > MAX_BRICKS) return false;
+    }
+    if (volume * sizeof(uint32_t) > max_bytes) return false;
+    int dim[3];
+    for (int k = 0; k < 3; ++k) dim[k] = hi[k] - lo[k] + 1;
+    /* Each brick of the box and the layer above it: its leaf's voxels, or
+     * the one value of a brick without a leaf. */
+    const int ex[3] = {dim[0] + 1, dim[1] + 1, dim[2] + 1};
+    const size_t ext = size_t(ex[0]) * size_t(ex[1]) * size_t(ex[2]);
+    std::vector<const float *> leaf(ext, nullptr);
+    std::vector<float> value(ext, background_);
+    auto at = [&](int x, int y, int z) { return (size_t(x) * size_t(ex[1]) + size_t(y)) * size_t(ex[2]) + size_t(z); };
+    auto acc = grid.getConstUnsafeAccessor();
+    for (int x = 0; x < ex[0]; ++x)
+        for (int y = 0; y < ex[1]; ++y)
+            for (int z = 0; z < ex[2]; ++z) {
+                const openvdb::Coord o((lo[0] + x) * 8, (lo[1] + y) * 8, (lo[2] + z) * 8);
+                const FloatGrid::TreeType::LeafNodeType *l = acc.probeConstLeaf(o);
+                if (l) leaf[at(x, y, z)] = l->buffer().data();
+                else value[at(x, y, z)] = acc.getValue(o);
+            }
+    /* Pass 1: which bricks need a block of their own, which share a
+     * constant one. */
+    std::vector<uint32_t> index(static_cast<size_t>(volume));
+    std::map<uint32_t, uint32_t> constants; /* value bits -> block */
+    constants[bg] = 0;
+    uint64_t own = 0;
+    const uint32_t OWN = 0xffffffffu;
+    for (int x = 0; x < dim[0]; ++x)
+        for (int y = 0; y < dim[1]; ++y)
+            for (int z = 0; z < dim[2]; ++z) {
+                bool mixed = false;
+                const uint32_t first = float_bits(value[at(x, y, z)]);
+                for (int n = 0; n < 8 && !mixed; ++n) {
+                    const size_t a = at(x + (n >> 2), y + ((n >> 1) & 1), z + (n & 1));
+                    mixed = leaf[a] || float_bits(value[a]) != first;
+                }
+                uint32_t &slot = index[(size_t(x) * size_t(dim[1]) + size_t(y)) * size_t(dim[2]) + size_t(z)];
+                if (mixed) {
+                    slot = OWN;
+                    ++own;
+                } else {
+                    auto c = constants.find(first);
+                    if (c == constants.end()) c = constants.emplace(first, uint32_t(constants.size())).first;
+                    slot = c->second;
+                }
+            }
+    const uint64_t blocks = own + constants.size();
+    if (blocks >= OWN || blocks * STRIDE * sizeof(float) + volume * sizeof(uint32_t) > max_bytes) return false;
+    /* Pass 2: fill the blocks. */
+    std::vector<float> pool(size_t(blocks) * STRIDE, 0.0f);
+    for (const auto &c : constants) {
+        float v;
+        std::memcpy(&v, &c.first, sizeof v);
+        std::fill(pool.begin() + ptrdiff_t(c.second) * STRIDE, pool.begin() + ptrdiff_t(c.second) * STRIDE + BLOCK, v);
+    }
+    uint32_t next = uint32_t(constants.size());
+    for (int x = 0; x < dim[0]; ++x)
+        for (int y = 0; y < dim[1]; ++y)
+            for (int z = 0; z < dim[2]; ++z) {
+                uint32_t &slot = index[(size_t(x) * size_t(dim[1]) + size_t(y)) * size_t(dim[2]) + size_t(z)];
+                if (slot != OWN) continue;
+                slot = next++;
+                float *d = pool.data() + size_t(slot) * STRIDE;
+                for (int u = 0; u < SIDE; ++u)
+                    for (int v = 0; v < SIDE; ++v)
+                        for (int w = 0; w < SIDE; ++w) {
+                            const size_t a = at(x + (u >> 3), y + (v >> 3), z + (w >> 3));
+                            d[(u * SIDE + v) * SIDE + w] =
+                                leaf[a] ? leaf[a][((u & 7) << 6) | ((v & 7) << 3) | (w & 7)] : value[a];
+                        }
+            }
+    for (int k = 0; k < 3; ++k) {
+        min_[k] = lo[k];
+        dim_[k] = dim[k];
+    }
+    index_ = std::move(index);
+    pool_ = std::move(pool);
+    return true;
+}
 
 /* A coarse grid of positive brick values over the bounding box of its
  * active values, as a flat array: the span walk reads one value per brick
@@ -491,8 +636,9 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
         auto it = loaded.find(name);
         slot.grid = it != loaded.end() ? it->second : read_grid(file, label, path, param, name);
         slot.name = name;
+        slot.map = slot.grid->transform().baseMap();
         try {
-            slot.to_index = slot.grid->transform().baseMap()->getAffineMap()->getMat4().inverse();
+            slot.to_index = slot.map->getAffineMap()->getMat4().inverse();
         } catch (const openvdb::Exception &) {
             throw Error(DC_ERROR_INVALID_ARGUMENT,
                         label + ": grid " + quoted(name) + " of " + quoted(path) + " has a singular transform");
@@ -582,6 +728,13 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
             impl->dense_reach = impl->reach_array.build(*impl->reach) &&
                                 (!impl->emission_reach || impl->emission_reach_array.build(*impl->emission_reach));
     }
+    /* The brick pools, within the memory the settings allow, the density
+     * grid's first: a grid whose pool does not fit is read through its tree. */
+    uint64_t budget = uint64_t(std::max(0.0, (double)settings.brick_pool_mb) * 1048576.0);
+    for (SampledGrid *g : {&impl->density, &impl->emission, &impl->temperature}) {
+        if (!g->grid || budget == 0) continue;
+        if (g->pool.build(*g->grid, budget)) budget -= std::min(budget, g->pool.bytes());
+    }
     if (impl->temperature.grid) vdb_blackbody_table_init(&impl->blackbody);
     const Settings &s = impl->settings;
     const bool glows = impl->emission.grid && s.emission_scale > 0.0f &&
@@ -606,7 +759,7 @@ uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float
     for (const SampledGrid *s : {&impl_->density, &impl_->emission, &impl_->temperature}) {
         if (!s->grid) continue;
         /* the interval's extent in index units: voxels crossed, any transform */
-        voxels = std::max(voxels, s->grid->transform().baseMap()->applyInverseJacobian(span).length());
+        voxels = std::max(voxels, s->map->applyInverseJacobian(span).length());
     }
     /* the tolerance keeps float noise from adding a step to an exact count */
     const double n = std::ceil(voxels * impl_->settings.step_scale - 1e-4);
@@ -743,11 +896,11 @@ int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc
     return n;
 }
 
-/* One grid's reconstruction at a world point: the grid's world-to-index
- * map as one matrix, and a leaf-caching reader. */
-template <bool Nearest> class GridSampler {
+/* The same through the tree, for a grid without a pool: a leaf-caching
+ * reader, made per batch. */
+template <bool Nearest> class TreeSampler {
 public:
-    explicit GridSampler(const SampledGrid &g) : reader_(*g.grid), to_index_(g.to_index) {}
+    explicit TreeSampler(const SampledGrid &g) : reader_(*g.grid), to_index_(g.to_index) {}
     float operator()(float x, float y, float z)
     {
         const Vec3d ijk = to_index_.transform(Vec3d(x, y, z));
@@ -759,42 +912,66 @@ private:
     const openvdb::math::Mat4d &to_index_;
 };
 
+/* The values of g at the n points (n <= EVAL_CHUNK) into out. */
+const uint32_t EVAL_CHUNK = 64;
 template <bool Nearest>
-void Volume::Impl::eval_points(const dc_eval_args &args, uint32_t first, uint32_t n, const float *px,
+void sample_grid(const SampledGrid &g, uint32_t n, const float *px, const float *py, const float *pz, float *out)
+{
+    if (g.pool.built()) {
+        const BrickPool &pool = g.pool;
+        for (uint32_t i = 0; i < n; ++i) {
+            double x, y, z;
+            g.index_of(px[i], py[i], pz[i], x, y, z);
+            out[i] = Nearest ? pool.nearest(x, y, z) : pool.trilinear(x, y, z);
+        }
+    } else {
+        TreeSampler<Nearest> sample(g);
+        for (uint32_t i = 0; i < n; ++i) out[i] = sample(px[i], py[i], pz[i]);
+    }
+}
+
+template <bool Nearest>
+void Volume::Impl::eval_points(const dc_eval_args &args, uint32_t first, uint32_t count, const float *px,
                                const float *py, const float *pz) const
 {
     const Settings &s = settings;
-    if (density.grid) {
-        GridSampler<Nearest> sample(density);
-        for (uint32_t i = 0; i < n; ++i) {
-            const float d = sample(px[i], py[i], pz[i]);
-            const float sigma_t = d > 0.0f ? d * s.density_scale : 0.0f; /* NaN reads as 0 */
+    float v[EVAL_CHUNK];
+    for (uint32_t at = 0; at < count; at += EVAL_CHUNK) {
+        const uint32_t n = std::min(EVAL_CHUNK, count - at), o = first + at;
+        if (density.grid) {
+            sample_grid<Nearest>(density, n, px + at, py + at, pz + at, v);
+            for (uint32_t i = 0; i < n; ++i) v[i] = v[i] > 0.0f ? v[i] * s.density_scale : 0.0f; /* NaN reads as 0 */
             for (int c = 0; c < 3; ++c) {
-                args.out.sigma_s[c][first + i] = s.albedo[c] * sigma_t;
-                args.out.sigma_a[c][first + i] = (1.0f - s.albedo[c]) * sigma_t;
+                float *ss = args.out.sigma_s[c] + o, *sa = args.out.sigma_a[c] + o;
+                const float a = s.albedo[c], b = 1.0f - s.albedo[c];
+                for (uint32_t i = 0; i < n; ++i) {
+                    ss[i] = a * v[i];
+                    sa[i] = b * v[i];
+                }
             }
         }
-    }
-    for (uint32_t i = 0; i < n; ++i) args.out.g[first + i] = s.g;
-    if (!emission.grid) return;
+        for (uint32_t i = 0; i < n; ++i) args.out.g[o + i] = s.g;
+        if (!emission.grid) continue;
 
-    GridSampler<Nearest> sample_emission(emission);
-    for (uint32_t i = 0; i < n; ++i) {
-        const float e = sample_emission(px[i], py[i], pz[i]);
-        const float le = e > 0.0f ? e * s.emission_scale : 0.0f;
-        for (int c = 0; c < 3; ++c) args.out.emission[c][first + i] = le * s.emission_color[c];
-    }
-    if (!temperature.grid) return;
+        sample_grid<Nearest>(emission, n, px + at, py + at, pz + at, v);
+        for (uint32_t i = 0; i < n; ++i) v[i] = v[i] > 0.0f ? v[i] * s.emission_scale : 0.0f;
+        for (int c = 0; c < 3; ++c) {
+            float *le = args.out.emission[c] + o;
+            const float e = s.emission_color[c];
+            for (uint32_t i = 0; i < n; ++i) le[i] = v[i] * e;
+        }
+        if (!temperature.grid) continue;
 
-    GridSampler<Nearest> sample_temperature(temperature);
-    for (uint32_t i = 0; i < n; ++i) {
-        float *rgb_out[3] = {&args.out.emission[0][first + i], &args.out.emission[1][first + i],
-                             &args.out.emission[2][first + i]};
-        if (*rgb_out[0] == 0.0f && *rgb_out[1] == 0.0f && *rgb_out[2] == 0.0f) continue;
-        const float kelvin = s.temperature_offset + s.temperature_scale * sample_temperature(px[i], py[i], pz[i]);
-        float rgb[3];
-        vdb_blackbody_table_rgb(&blackbody, kelvin, rgb);
-        for (int c = 0; c < 3; ++c) *rgb_out[c] *= rgb[c];
+        sample_grid<Nearest>(temperature, n, px + at, py + at, pz + at, v);
+        for (uint32_t i = 0; i < n; ++i) {
+            float *rgb_out[3] = {&args.out.emission[0][o + i], &args.out.emission[1][o + i],
+                                 &args.out.emission[2][o + i]};
+            if (*rgb_out[0] == 0.0f && *rgb_out[1] == 0.0f && *rgb_out[2] == 0.0f) continue;
+            const float kelvin = s.temperature_offset + s.temperature_scale * v[i];
+            float rgb[3];
+            vdb_blackbody_table_rgb(&blackbody, kelvin, rgb);
+            for (int c = 0; c < 3; ++c) *rgb_out[c] *= rgb[c];
+        }
     }
 }
 

@@ -50,6 +50,9 @@ struct Settings {
     float velocity_scale = 1.0f;  /* object units per time unit of a velocity of 1 */
     float velocity_time = 0.0f;   /* when the grids hold the volume as stored */
     float shutter_open = -1.0f, shutter_close = 1.0f;
+    /* Memory (MB) the grids' brick pools may take (vdb_pool.h); a grid
+     * whose pool does not fit, and every grid at 0, is read through its tree. */
+    float brick_pool_mb = 1024.0f;
 };
 
 /* Call once before anything else (dc_plugin_entry does). Idempotent. */
