@@ -88,6 +88,75 @@ public:
         return d ? d[offset(i, j, k)] : background_;
     }
 
+    /* Most points of one batch read. */
+    static constexpr uint32_t BATCH = 64;
+
+    /* The reads of n <= BATCH points (px, py, pz)[0, n) through the affine
+     * map m (OpenVDB's Mat4d layout, applied as Mat4d::transform does) into
+     * out, trilinear or nearest. Two passes: the first finds each point's
+     * block and weights and asks the memory for its rows, the second reads
+     * and interpolates, so that the loads of a batch overlap. */
+    template <bool Nearest>
+    void read(const double *m, uint32_t n, const float *px, const float *py, const float *pz, float *out) const
+    {
+        const float *at[BATCH];
+        double wu[BATCH], wv[BATCH], ww[BATCH];
+        const float *const bg = pool_.data(); /* block 0: the background */
+        for (uint32_t p = 0; p < n; ++p) {
+            const double x0 = px[p], y0 = py[p], z0 = pz[p];
+            double x = x0 * m[0] + y0 * m[4] + z0 * m[8] + m[12];
+            double y = x0 * m[1] + y0 * m[5] + z0 * m[9] + m[13];
+            double z = x0 * m[2] + y0 * m[6] + z0 * m[10] + m[14];
+            if (Nearest) {
+                x += 0.5;
+                y += 0.5;
+                z += 0.5;
+            }
+            const float *d = bg;
+            double u = 0.0, v = 0.0, w = 0.0;
+            if (in_range(x, y, z)) {
+                const int i = floor_int(x), j = floor_int(y), k = floor_int(z);
+                const float *b = block(i, j, k);
+                if (b) {
+                    d = b + offset(i, j, k);
+                    if (!Nearest) {
+                        const double fx = i, fy = j, fz = k;
+                        u = x - fx;
+                        v = y - fy;
+                        w = z - fz;
+                    }
+                }
+            }
+            at[p] = d;
+            wu[p] = u;
+            wv[p] = v;
+            ww[p] = w;
+#if defined(__GNUC__)
+            __builtin_prefetch(d);
+            if (!Nearest) {
+                __builtin_prefetch(d + SIDE + 1);
+                __builtin_prefetch(d + SIDE * SIDE);
+                __builtin_prefetch(d + SIDE * SIDE + SIDE + 1);
+            }
+#endif
+        }
+        for (uint32_t p = 0; p < n; ++p) {
+            const float *d = at[p];
+            if (Nearest) {
+                out[p] = d[0];
+                continue;
+            }
+            const double u = wu[p], v = wv[p], w = ww[p];
+            const float c0 = d[0], c1 = d[1], c2 = d[SIDE], c3 = d[SIDE + 1];
+            const float c4 = d[SIDE * SIDE], c5 = d[SIDE * SIDE + 1], c6 = d[SIDE * SIDE + SIDE],
+                        c7 = d[SIDE * SIDE + SIDE + 1];
+            const double c00 = c0 + (c1 - c0) * w, c01 = c2 + (c3 - c2) * w;
+            const double c10 = c4 + (c5 - c4) * w, c11 = c6 + (c7 - c6) * w;
+            const double e0 = c00 + (c01 - c00) * v, e1 = c10 + (c11 - c10) * v;
+            out[p] = (float)(e0 + (e1 - e0) * u);
+        }
+    }
+
     /* The stored value of voxel (i, j, k): what the tree holds there. */
     float voxel(int i, int j, int k) const
     {

@@ -918,12 +918,7 @@ template <bool Nearest>
 void sample_grid(const SampledGrid &g, uint32_t n, const float *px, const float *py, const float *pz, float *out)
 {
     if (g.pool.built()) {
-        const BrickPool &pool = g.pool;
-        for (uint32_t i = 0; i < n; ++i) {
-            double x, y, z;
-            g.index_of(px[i], py[i], pz[i], x, y, z);
-            out[i] = Nearest ? pool.nearest(x, y, z) : pool.trilinear(x, y, z);
-        }
+        g.pool.read<Nearest>(g.to_index.asPointer(), n, px, py, pz, out);
     } else {
         TreeSampler<Nearest> sample(g);
         for (uint32_t i = 0; i < n; ++i) out[i] = sample(px[i], py[i], pz[i]);
