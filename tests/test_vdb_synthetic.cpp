@@ -304,6 +304,30 @@ int setup(void **)
         std::fclose(out);
     }
 
+    /* For the brick pool: a background of 0.25, scattered voxels, a tile
+     * of another value and one of the background's, a negative tile, and
+     * voxels on the faces of their bricks. */
+    {
+        openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.25f);
+        g->setTransform(openvdb::math::Transform::createLinearTransform(0.75));
+        g->setName("density");
+        uint32_t h = 9u;
+        auto next = [&h]() {
+            h = h * 1664525u + 1013904223u;
+            return (h >> 8) * (1.0 / 16777216.0);
+        };
+        auto acc = g->getAccessor();
+        for (int n = 0; n < 3000; ++n)
+            acc.setValue(openvdb::Coord((int)(next() * 80) - 40, (int)(next() * 80) - 40, (int)(next() * 80) - 40),
+                         (float)(3.0 * next() - 0.5));
+        for (int n = 0; n < 64; ++n) /* on brick faces: x = 8k - 1 and 8k */
+            acc.setValue(openvdb::Coord(8 * (n % 5) - (n & 1), (n * 7) % 40 - 20, (n * 13) % 40 - 20), 2.0f);
+        g->tree().addTile(1, openvdb::Coord(48, 0, 0), 1.5f, true);
+        g->tree().addTile(1, openvdb::Coord(56, 0, 0), 0.25f, true);
+        g->tree().addTile(1, openvdb::Coord(48, 8, 0), -1.0f, true);
+        write_grids(path_of("pool_background.vdb"), {g});
+    }
+
     ctx = vdbt_context(plugin_path);
     shader = vdbt_shader(ctx, "vdb");
     return 0;
@@ -437,6 +461,88 @@ void test_matches_openvdb_samplers(void **)
         assert_true(nonzero > (nearest ? 500 : 1500));
         vdbt_close(&inst);
     }
+}
+
+/* The brick pool (plugins/vdb/vdb_pool.h) reads what the tree reader
+ * reads, bit for bit: every file opened with brick_pool_mb 0 (through the
+ * tree) and with the default, at points along random segments through and
+ * past their bounds in batches (as a march hands them over), trilinear and
+ * nearest; and a budget too small for the pool falls back to the tree. */
+void compare_pool_with_tree(const char *file, std::vector<vdbt_param> extra, int *nonzero_out)
+{
+    for (int nearest = 0; nearest < 2; ++nearest) {
+        std::vector<vdbt_param> p = extra;
+        p.push_back({"interpolation", nearest ? "nearest" : "trilinear"});
+        vdbt_instance pool = open_ok(path_of(file), p);
+        if (!std::strstr(vdbt_log(), "brick pool of")) fail_msg("%s: no brick pool: %s", file, vdbt_log());
+        if (!nearest) std::printf("  %s", vdbt_log());
+        std::vector<vdbt_param> q = p, r = p;
+        q.push_back({"brick_pool_mb", "0"});
+        r.push_back({"brick_pool_mb", "0.0001"}); /* 105 bytes: no grid fits */
+        vdbt_instance tree = open_ok(path_of(file), q);
+        assert_null(std::strstr(vdbt_log(), "brick pool"));
+        vdbt_instance small = open_ok(path_of(file), r);
+        if (!std::strstr(vdbt_log(), "is read through its tree: its brick pool does not fit"))
+            fail_msg("%s: a budget too small: %s", file, vdbt_log());
+        if (nearest) std::printf("  %s", vdbt_log());
+        float lo[3], hi[3];
+        vdbt_bounds(&pool, lo, hi);
+        const int n = 32768;
+        std::vector<float> x(n), y(n), z(n), st[3], le[3];
+        for (int k = 0; k < 3; ++k) {
+            st[k].resize(n);
+            le[k].resize(3 * n);
+        }
+        uint32_t h = 17u;
+        auto next = [&h]() {
+            h = h * 1664525u + 1013904223u;
+            return (float)((h >> 8) * (1.0 / 16777216.0));
+        };
+        for (int i = 0; i < n; i += 128) {
+            float a[3], b[3];
+            for (int k = 0; k < 3; ++k) {
+                const float ext = hi[k] - lo[k];
+                a[k] = lo[k] - 0.1f * ext + 1.2f * ext * next();
+                b[k] = lo[k] - 0.1f * ext + 1.2f * ext * next();
+            }
+            for (int j = 0; j < 128; ++j) {
+                const float s = j / 128.0f;
+                x[i + j] = a[0] + s * (b[0] - a[0]);
+                y[i + j] = a[1] + s * (b[1] - a[1]);
+                z[i + j] = a[2] + s * (b[2] - a[2]);
+            }
+        }
+        const vdbt_instance *inst[3] = {&pool, &tree, &small};
+        for (int k = 0; k < 3; ++k) vdbt_eval(inst[k], n, x.data(), y.data(), z.data(), st[k].data(), nullptr, le[k].data());
+        int nonzero = 0;
+        for (int i = 0; i < n; ++i) {
+            for (int k = 1; k < 3; ++k)
+                if (std::memcmp(&st[0][i], &st[k][i], sizeof(float)) != 0 ||
+                    std::memcmp(&le[0][3 * i], &le[k][3 * i], 3 * sizeof(float)) != 0)
+                    fail_msg("%s (%s): point (%.9g, %.9g, %.9g): pool %.9g, %s %.9g", file, nearest ? "nearest" : "trilinear",
+                             x[i], y[i], z[i], st[0][i], k == 1 ? "tree" : "small budget", st[k][i]);
+            nonzero += st[0][i] > 0.0f || le[0][3 * i] > 0.0f;
+        }
+        std::printf("  %s, %s: %d points (%d non-zero): pool, tree and a budget too small agree bit for bit\n", file,
+                    nearest ? "nearest" : "trilinear", n, nonzero);
+        *nonzero_out = nonzero;
+        vdbt_close(&pool);
+        vdbt_close(&tree);
+        vdbt_close(&small);
+    }
+}
+
+void test_brick_pool_equals_tree(void **)
+{
+    int nonzero = 0;
+    compare_pool_with_tree("sparse_random.vdb", {}, &nonzero);
+    assert_true(nonzero > 50);
+    compare_pool_with_tree("sparse_spans.vdb", {{"emission_grid", "glow"}}, &nonzero);
+    assert_true(nonzero > 0);
+    compare_pool_with_tree("pool_background.vdb", {}, &nonzero);
+    assert_true(nonzero > 10000);
+    compare_pool_with_tree("linear_rotated.vdb", {}, &nonzero);
+    assert_true(nonzero > 1000);
 }
 
 /* A double grid is read and sampled like a float one. */
@@ -1105,6 +1211,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_scaled_to_nothing_costs_nothing),
         cmocka_unit_test(test_nearest_returns_voxel_values),
         cmocka_unit_test(test_matches_openvdb_samplers),
+        cmocka_unit_test(test_brick_pool_equals_tree),
         cmocka_unit_test(test_double_grid),
         cmocka_unit_test(test_bounds_rotated_nonuniform),
         cmocka_unit_test(test_samples_follow_voxel_size),

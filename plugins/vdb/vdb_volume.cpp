@@ -733,7 +733,18 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
     uint64_t budget = uint64_t(std::max(0.0, (double)settings.brick_pool_mb) * 1048576.0);
     for (SampledGrid *g : {&impl->density, &impl->emission, &impl->temperature}) {
         if (!g->grid || budget == 0) continue;
-        if (g->pool.build(*g->grid, budget)) budget -= std::min(budget, g->pool.bytes());
+        std::ostringstream msg;
+        msg << label << ": grid '" << g->name << "'";
+        if (g->pool.build(*g->grid, budget)) {
+            budget -= std::min(budget, g->pool.bytes());
+            msg << ": brick pool of " << g->pool.blocks() << " blocks, " << g->pool.bytes() / 1048576.0
+                << " MB (the tree holds " << g->grid->memUsage() / 1048576.0 << " MB)";
+            if (host && host->log) host->log(host, DC_LOG_DEBUG, msg.str().c_str());
+        } else {
+            msg << " is read through its tree: its brick pool does not fit in the " << budget / 1048576.0
+                << " MB of brick_pool_mb left";
+            if (host && host->log) host->log(host, DC_LOG_INFO, msg.str().c_str());
+        }
     }
     if (impl->temperature.grid) vdb_blackbody_table_init(&impl->blackbody);
     const Settings &s = impl->settings;
