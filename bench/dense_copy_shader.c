@@ -80,7 +80,7 @@ static int sample_with(const dc_init_args *args, const dc_shader_desc *inner, vo
         for (int k = 0; k < 10; ++k) memset(b->out[k], 0, count * sizeof(float));
         dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), reader, count, b->px, b->py, b->pz, b->t, dir, 0.0f,
                           {{b->out[0], b->out[1], b->out[2]}, {b->out[3], b->out[4], b->out[5]},
-                           {b->out[6], b->out[7], b->out[8]}, b->out[9]}};
+                           {b->out[6], b->out[7], b->out[8]}, b->out[9]}, 0};
         inner->eval(&a);
         for (uint32_t i = 0; i < count && ok; ++i) {
             float st[3];
@@ -147,7 +147,7 @@ static int make_lattice(const dc_init_args *args, const dc_shader_desc *inner, d
     }
     for (int k = 0; k < 3; ++k) {
         const float extent = upper[k] - lower[k], dir[3] = {k == 0, k == 1, k == 2};
-        dc_interval_args ia = {DC_ABI_HEADER(dc_interval_args), d->inner.instance, lower, dir, 0.0f, extent};
+        dc_interval_args ia = {DC_ABI_HEADER(dc_interval_args), d->inner.instance, lower, dir, 0.0f, extent, 0};
         const double cells = floor((double)inner->samples(&ia) / scale + 0.5);
         if (!(extent > 0.0f) || !(cells >= 1.0) || cells > 65536.0) {
             say(args, "dense copy: the wrapped shader's bounds or sample counts give no lattice");

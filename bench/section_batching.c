@@ -96,7 +96,7 @@ static double run_eval(const shader_instance *si, const point_set *ps, uint32_t 
             for (int k = 0; k < 10; ++k) memset(b->out[k], 0, n * sizeof(float));
             dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), si->instance, n, b->px, b->py, b->pz, b->t, dir, 0.0f,
                               {{b->out[0], b->out[1], b->out[2]}, {b->out[3], b->out[4], b->out[5]},
-                               {b->out[6], b->out[7], b->out[8]}, b->out[9]}};
+                               {b->out[6], b->out[7], b->out[8]}, b->out[9]}, 0};
             si->desc->eval(&a);
             for (uint32_t i = 0; i < n; ++i) sum += b->out[0][i];
         }

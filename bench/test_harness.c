@@ -642,7 +642,7 @@ static void test_dense_copy_linear_field(void **state)
     }
     const float dir[3] = {1, 0, 0};
     dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), si.instance, N, px, py, pz, t, dir, 0.0f,
-                      {{out[0], out[1], out[2]}, {out[3], out[4], out[5]}, {out[6], out[7], out[8]}, out[9]}};
+                      {{out[0], out[1], out[2]}, {out[3], out[4], out[5]}, {out[6], out[7], out[8]}, out[9]}, 0};
     copy.desc.eval(&a);
     for (int i = 0; i < N; ++i) {
         const float st = ramp_sigma_t(px[i], py[i], pz[i]);

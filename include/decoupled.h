@@ -498,6 +498,13 @@ typedef struct dc_march_options {
      * DC_TRANSMITTANCE_MARCH. Ignored by recording marches. (Estimates:
      * dc_estimate_options.shadow_transmittance.) */
     dc_transmittance_method transmittance;
+    /* Since 0.3: the level of detail the march asks the shaders for
+     * (dc_eval_args.lod, ABI 1.2): 0, the default, is their own data; a
+     * shader with coarser levels reads level lod and steps it at its own
+     * voxel size (a vdb volume with `levels`: twice the voxel per level),
+     * the others ignore it. [0, DC_LOD_MAX]. (Estimates:
+     * dc_estimate_options.lod; paths: dc_path_options.lod_bounce.) */
+    uint32_t lod;
 } dc_march_options;
 
 /*! dc_march_options_init() : fill *opt - a dc_march_options or a
@@ -1101,6 +1108,10 @@ typedef struct dc_estimate_options {
      * position without a second light query; surfaces occlude through the
      * set's occlusion callback. Not owned; NULL: none. */
     const dc_lights *lights;
+    /* Since 0.3: the level of detail the estimate's marches ask the
+     * shaders for - its ray, its shadow rays and the guide's
+     * (dc_march_options.lod); default 0, the shaders' own data. */
+    uint32_t lod;
 } dc_estimate_options;
 
 /*! dc_estimate_options_init() : fill *opt with the defaults (a macro over
@@ -1289,7 +1300,17 @@ typedef struct dc_path_options {
     dc_intersect_fn intersect;  /* NULL: no surfaces (every continuing ray escapes) */
     dc_shade_fn shade;          /* NULL: surfaces and background are black */
     void *surface_user;         /* passed to intersect and shade */
+    /* Since 0.3: coarser data for deeper vertices. A ray continuing the
+     * path at bounce b (1 for the first), its shadow rays and its free
+     * flight ask the shaders for level of detail (dc_march_options.lod)
+     * lod_bounce[min(b, DC_PATH_LOD_BOUNCES) - 1] above the indirect
+     * options' own; [0, DC_LOD_MAX] each. All 0, the default: every bounce
+     * at the indirect options' level. The primary ray keeps its own.
+     * Coarse levels trade a bias (stated per level in docs/PERFORMANCE.md
+     * for the vdb shader's) for cheaper deep bounces. */
+    uint32_t lod_bounce[8];
 } dc_path_options;
+#define DC_PATH_LOD_BOUNCES 8 /* entries of dc_path_options.lod_bounce */
 
 /*! dc_path_options_init() : fill *opt with the defaults (a macro over
  *  dc_path_options_init_size). Cannot fail; NULL is a no-op. [thread-safe] */

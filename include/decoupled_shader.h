@@ -198,7 +198,22 @@ typedef struct dc_interval_args {
     const float *org; /* float[3], object space */
     const float *dir; /* float[3], object space */
     float t0, t1;     /* world ray parameters, t0 < t1 */
+    uint32_t lod;     /* since ABI 1.2: the level of detail asked for (DC_LOD_MAX) */
 } dc_interval_args;
+
+/* Levels of detail (since ABI 1.2). dc_interval_args, dc_spans_args and
+ * dc_eval_args end in `lod`, the level the host asks the shader to read for
+ * the ray they belong to: 0 (what a host of ABI 1.0 or 1.1 means, whose
+ * structs end before the field: read it only when
+ * offsetof(dc_eval_args, lod) < struct_size) is the shader's own data, each
+ * level above it a version filtered to twice the feature size of the one
+ * below. Hosts ask coarser levels for rays whose contribution is smooth
+ * (deep bounces of a path and their shadow rays). A shader with levels reads
+ * level lod (its coarsest for a larger lod) and counts samples() and its
+ * spans' samples in that level's voxels, with spans and majorants that bound
+ * it; a shader without levels ignores the field. Every call about one ray
+ * carries the same lod. */
+#define DC_LOD_MAX 15 /* the largest lod a host asks for */
 
 /*==== Phase functions (since ABI 1.1) =====================================*/
 
@@ -274,6 +289,8 @@ typedef struct dc_spans_args {
     uint32_t capacity; /* room in spans[], at least 64 */
     uint32_t *count;  /* OUTPUT: spans written, [0, capacity]; 0: the interval is empty */
     dc_span *spans;   /* OUTPUT: sorted by t0, not overlapping */
+    uint32_t lod;     /* since ABI 1.2: the level of detail asked for (DC_LOD_MAX, with
+                         dc_interval_args) */
 } dc_spans_args;
 
 /* Closure outputs of a batch, structure of arrays, one element per point.
@@ -302,6 +319,8 @@ typedef struct dc_eval_args {
     const float *dir;          /* float[3], object-space ray direction (not normalised) */
     float time;                /* shutter time of the ray */
     dc_closure_soa out;        /* OUTPUT */
+    uint32_t lod;              /* since ABI 1.2: the level of detail asked for (DC_LOD_MAX, with
+                                  dc_interval_args) */
 } dc_eval_args;
 
 /* Bits of dc_shader_desc.flags. */

@@ -140,6 +140,7 @@ dc_status dc_estimate_options_adopt(dc_segments *seg, const dc_estimate_options 
     march_from_settings(&o.shadow, &out->shadow);
     out->march.ray_type = o.ray_type;
     out->shadow.transmittance = o.shadow_transmittance;
+    out->march.lod = out->shadow.lod = o.lod;
     out->light_samples = o.light_samples;
     out->light = o.light;
     out->light_user = o.light_user;
@@ -277,6 +278,9 @@ dc_status dc_march_options_check(dc_segments *seg, const dc_march_options *opt, 
                                 (double)opt->rr_threshold);
     if (opt->max_steps == 0)
         return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "%s: max_steps is 0", what);
+    if (opt->lod > DC_LOD_MAX)
+        return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "%s: lod %u is outside [0, %u]", what,
+                                (unsigned)opt->lod, (unsigned)DC_LOD_MAX);
     return DC_OK;
 }
 

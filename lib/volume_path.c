@@ -52,6 +52,20 @@ typedef struct path {
     float time;
 } path;
 
+/* The indirect options of a vertex at bounce b: their level of detail
+ * raised by the path's lod_bounce for b (buf holds the copy; the options
+ * themselves when the table is all 0). */
+static const dc_estimate_config *at_bounce(const path *p, uint32_t bounce, dc_estimate_config *buf)
+{
+    const uint32_t k = (bounce < DC_PATH_LOD_BOUNCES ? bounce : DC_PATH_LOD_BOUNCES) - 1u;
+    const uint32_t more = bounce > 0 ? p->opt.lod_bounce[k] : 0u;
+    if (more == 0) return &p->indirect;
+    *buf = p->indirect;
+    buf->march.lod = buf->march.lod + more < DC_LOD_MAX ? buf->march.lod + more : DC_LOD_MAX;
+    buf->shadow.lod = buf->shadow.lod + more < DC_LOD_MAX ? buf->shadow.lod + more : DC_LOD_MAX;
+    return buf;
+}
+
 /* A continuation of the path: the next ray and its weights. */
 typedef struct next_ray {
     float org[3], dir[3];
@@ -188,7 +202,8 @@ static dc_status free_flight_vertex(const path *p, const dc_ray *ray, const dc_r
                                     int *goes_on)
 {
     *goes_on = 0;
-    const dc_estimate_config *eo = &p->indirect;
+    dc_estimate_config buf;
+    const dc_estimate_config *eo = at_bounce(p, bounce, &buf);
     dc_collision col;
     float emitted[3];
     dc_status st = dc_free_flight_emitting(p->ctx, r, DC_RAY_INDIRECT, &eo->march, throughput, p->seg, &col, emitted);
@@ -232,7 +247,8 @@ static dc_status marching_vertex(const path *p, const dc_ray *ray, const dc_ray_
                                  const float w[3], const float throughput[3], float L[3], next_ray *next, int *goes_on)
 {
     *goes_on = 0;
-    const dc_estimate_config *eo = &p->indirect;
+    dc_estimate_config buf;
+    const dc_estimate_config *eo = at_bounce(p, bounce, &buf);
     dc_estimate_result er;
     defer_at(p, w, 0);
     dc_status st = dc_estimate_run(p->ctx, r, eo, p->seg, &er, NULL);
@@ -311,6 +327,10 @@ dc_status dc_path_config_read(dc_segments *seg, const dc_path_options *given, dc
     if (o->split < 1 || o->split > PATH_MAX_SPLIT)
         return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "%s: split %u is outside [1, %u]", what,
                                 (unsigned)o->split, (unsigned)PATH_MAX_SPLIT);
+    for (uint32_t k = 0; k < DC_PATH_LOD_BOUNCES; ++k)
+        if (o->lod_bounce[k] > DC_LOD_MAX)
+            return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "%s: lod_bounce[%u] %u is outside [0, %u]", what,
+                                    (unsigned)k, (unsigned)o->lod_bounce[k], (unsigned)DC_LOD_MAX);
     if (o->roulette_depth > PATH_MAX_BOUNCES || o->free_flight_depth > PATH_MAX_BOUNCES)
         return dc_segments_fail(seg, DC_ERROR_INVALID_ARGUMENT, "%s: %s %u is outside [0, %u]", what,
                                 o->roulette_depth > PATH_MAX_BOUNCES ? "roulette_depth" : "free_flight_depth",

@@ -106,12 +106,13 @@ static int ray_box(const float o[3], const float d[3], const float lo[3], const 
 /* The occupied spans of one volume's interval [t0, t1] (a shader with
  * spans()); -1 when it has none or declines. Spans are clipped to the
  * interval; ones that end up empty are dropped. */
-static int32_t volume_spans(const dc_volume *v, const dc_interval *iv, float t0, float t1, dc_span *spans)
+static int32_t volume_spans(const dc_volume *v, const dc_interval *iv, float t0, float t1, uint32_t lod,
+                            dc_span *spans)
 {
     if (!v->shader->spans) return -1;
     uint32_t count = 0;
     dc_spans_args a = {DC_ABI_HEADER(dc_spans_args), v->instance, iv->org, iv->dir, t0, t1, DC_SPANS_CAPACITY,
-                       &count, spans};
+                       &count, spans, lod};
     if (v->shader->spans(&a) != DC_OK || count > DC_SPANS_CAPACITY) return -1;
     uint32_t kept = 0;
     float last = t0;
@@ -132,7 +133,7 @@ static int32_t volume_spans(const dc_volume *v, const dc_interval *iv, float t0,
  * returns how many. Only tracking walks read the majorant, and a shader's
  * majorant() can cost as much as several eval() points (a brick walk), so
  * marching walks never call it. */
-static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, float rate, int tracking,
+static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, float rate, uint32_t lod, int tracking,
                                uint32_t visibility, dc_walk_scratch *s)
 {
     uint32_t n = 0;
@@ -151,12 +152,12 @@ static uint32_t find_intervals(const dc_context *ctx, const dc_ray_unit *ray, fl
         }
         float t0 = ray->tmin, t1 = ray->tmax;
         if (!ray_box(iv->org, iv->dir, v->lower, v->upper, &t0, &t1)) continue;
-        dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), v->instance, iv->org, iv->dir, t0, t1};
+        dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), v->instance, iv->org, iv->dir, t0, t1, lod};
         iv->majorant = 0.0f;
         iv->volume = v;
         pthread_mutex_t *locked = v->lock;
         if (locked) pthread_mutex_lock(locked);
-        const int32_t nspans = volume_spans(v, iv, t0, t1, s->spans);
+        const int32_t nspans = volume_spans(v, iv, t0, t1, lod, s->spans);
         if (nspans >= 0) {
             float whole = -1.0f; /* the interval's majorant, asked once if a span has none */
             for (int32_t k = 0; k < nspans; ++k) {
@@ -253,7 +254,7 @@ static uint32_t sanitize(float *ss[3], float *sa[3], float *le[3], float *g, uin
 }
 
 /* Evaluate one volume at the batch's points into the given outputs. */
-static void eval_volume(const dc_interval *iv, dc_batch *b, uint32_t n, float time, float *ss[3],
+static void eval_volume(const dc_interval *iv, dc_batch *b, uint32_t n, float time, uint32_t lod, float *ss[3],
                         float *sa[3], float *le[3], float *g)
 {
     for (uint32_t i = 0; i < n; ++i) {
@@ -268,7 +269,7 @@ static void eval_volume(const dc_interval *iv, dc_batch *b, uint32_t n, float ti
     }
     memset(g, 0, n * sizeof(float));
     dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), iv->volume->instance, n, b->px, b->py, b->pz, b->t,
-                      iv->dir, time, {{ss[0], ss[1], ss[2]}, {sa[0], sa[1], sa[2]}, {le[0], le[1], le[2]}, g}};
+                      iv->dir, time, {{ss[0], ss[1], ss[2]}, {sa[0], sa[1], sa[2]}, {le[0], le[1], le[2]}, g}, lod};
     if (iv->volume->lock) {
         pthread_mutex_lock(iv->volume->lock);
         iv->volume->shader->eval(&a);
@@ -313,14 +314,14 @@ static void mix_append(const dc_context *ctx, dc_phase *mix, uint32_t code, floa
  * point, it is their sigma_s-weighted mixture (per channel), built in
  * s->mix, and b->g is its mean cosine. */
 static uint64_t eval_batch(const dc_context *ctx, dc_walk_scratch *s, uint32_t nactive, dc_batch *b, uint32_t n,
-                           float time, int lit, uint64_t *sanitized)
+                           float time, uint32_t lod, int lit, uint64_t *sanitized)
 {
     float *ss[3] = {b->ss[0], b->ss[1], b->ss[2]}, *sa[3] = {b->sa[0], b->sa[1], b->sa[2]};
     float *le[3] = {b->le[0], b->le[1], b->le[2]};
     s->mix_count = 0;
     if (nactive == 1) {
         const dc_interval *iv = &s->intervals[s->active[0]];
-        eval_volume(iv, b, n, time, ss, sa, le, b->g);
+        eval_volume(iv, b, n, time, lod, ss, sa, le, b->g);
         *sanitized += sanitize(ss, sa, le, b->g, n);
         if (lit) volume_phase(iv->volume, b->g, b->phase, n);
         return n;
@@ -335,7 +336,7 @@ static uint64_t eval_batch(const dc_context *ctx, dc_walk_scratch *s, uint32_t n
     uint32_t vcode[DC_BATCH];
     for (uint32_t a = 0; a < nactive; ++a) {
         const dc_interval *iv = &s->intervals[s->active[a]];
-        eval_volume(iv, b, n, time, vss, vsa, vle, b->vg);
+        eval_volume(iv, b, n, time, lod, vss, vsa, vle, b->vg);
         *sanitized += sanitize(vss, vsa, vle, b->vg, n);
         if (lit) {
             volume_phase(iv->volume, b->vg, vcode, n);
@@ -442,7 +443,8 @@ static int track_piece(dc_walk *w, dc_walk_scratch *s, uint32_t nactive, float a
                 return 1;
             }
             if (!spend(w, n)) return 1;
-            *points += eval_batch(w->ctx, s, nactive, b, n, w->ray->time, w->lit, &w->seg->stats.sanitized);
+            *points += eval_batch(w->ctx, s, nactive, b, n, w->ray->time, w->opt->lod, w->lit,
+                                  &w->seg->stats.sanitized);
             if (w->fn(w->user, b, n)) return 1;
             n = 0;
         }
@@ -469,7 +471,7 @@ dc_status dc_walk_ray(dc_walk *w)
                                         "reference estimator: shader '%s' (%s) provides no majorant",
                                         ctx->volumes[i]->shader->name, ctx->volumes[i]->name);
     }
-    uint32_t nint = find_intervals(ctx, ray, opt->step_rate, w->tracking, w->visibility, s);
+    uint32_t nint = find_intervals(ctx, ray, opt->step_rate, opt->lod, w->tracking, w->visibility, s);
     if (nint == 0) return DC_OK;
     /* The ray is cut at every interval's ends; a sweep over them keeps the
      * set of intervals active in each piece. */
@@ -552,7 +554,7 @@ dc_status dc_walk_ray(dc_walk *w)
             step_index += n;
             if (dc_cancelled(ctx)) return walk_cancelled(w);
             if (!spend(w, n)) return DC_OK;
-            *points += eval_batch(ctx, s, nactive, b, n, ray->time, w->lit, sanitized);
+            *points += eval_batch(ctx, s, nactive, b, n, ray->time, opt->lod, w->lit, sanitized);
             if (!w->shadow) w->seg->stats.steps += n;
             if (w->fn(w->user, b, n)) return DC_OK;
         }

@@ -150,8 +150,12 @@ AT(dc_phase, count, 0); AT(dc_phase, lobes, 4);
 AT(dc_march_options, ray_type, 20); AT(dc_march_options, transmittance, 24);
 AT(dc_estimate_options, shadow_transmittance, 136); AT(dc_estimate_options, lights, 144);
 AT(dc_aovs, indirect, 136);
-/* ABI 1.2: the host's task system, at the end of dc_host. */
+/* ABI 1.2: the host's task system, at the end of dc_host; the level of
+ * detail at the end of the per-ray argument structs (library 0.3: of the
+ * march and estimate options, and the path's table). */
 AT(dc_host, parallel_for, 32); AT(dc_host, workers, 40);
+AT(dc_interval_args, lod, 40); AT(dc_spans_args, lod, 64); AT(dc_eval_args, lod, 152);
+AT(dc_march_options, lod, 28); AT(dc_estimate_options, lod, 152);
 #undef AT
 /* The 1.0 layouts end where they always did (the host accepts a struct this
  * large from a 1.0 plugin or host), and the structs that are frozen keep
@@ -175,11 +179,15 @@ _Static_assert(sizeof(dc_shader_desc) == 112 && sizeof(dc_phase_args) == 40 &&
                    offsetof(dc_estimate_options, sampler_user) + sizeof(void *) == 136 &&
                    offsetof(dc_aovs, depth_first) + sizeof(float) == 136 && sizeof(dc_counters) == 64 &&
                    sizeof(dc_phase) == 228 && sizeof(dc_light_query) == 44 && sizeof(dc_context_desc) == 64 &&
-                   sizeof(dc_span) == 16 && sizeof(dc_spans_args) == 64,
+                   sizeof(dc_span) == 16 && offsetof(dc_spans_args, spans) + sizeof(void *) == 64,
                "ABI 1.1 / library 0.2 layouts");
 #endif
-_Static_assert(sizeof(dc_march_options) == 28 && sizeof(dc_estimate_options) == 152 && sizeof(dc_aovs) == 148,
+_Static_assert(sizeof(dc_march_options) == 32 && sizeof(dc_estimate_options) == 160 && sizeof(dc_aovs) == 148,
                "library 0.3 struct sizes");
+#if DC_ABI_VERSION_MINOR >= 2
+_Static_assert(sizeof(dc_interval_args) == 48 && sizeof(dc_spans_args) == 72 && sizeof(dc_eval_args) == 160,
+               "ABI 1.2: the level of detail at the end of the per-ray argument structs");
+#endif
 _Static_assert(sizeof(dc_host) == 48 && sizeof(dc_ray_batch) == 112 && sizeof(dc_batch_out) == 200,
                "ABI 1.2 / library 0.3 batch struct sizes");
 #endif

@@ -205,7 +205,7 @@ static void batch_eval(const direct_shader *d, direct_batch *b, const float org[
     memset(b->g, 0, n * sizeof(float));
     dc_eval_args args = {DC_ABI_HEADER(dc_eval_args), d->instance, n, b->px, b->py, b->pz, b->t, dir,
                          0.0f, {{b->ss[0], b->ss[1], b->ss[2]}, {b->sa[0], b->sa[1], b->sa[2]},
-                                {b->le[0], b->le[1], b->le[2]}, b->g}};
+                                {b->le[0], b->le[1], b->le[2]}, b->g}, 0};
     d->desc->eval(&args);
 }
 
@@ -491,7 +491,7 @@ static void check_majorant(const direct_shader *d, uint64_t seed, int rays)
         const double e = a + (t1 - a) * (0.2 + 0.8 * dct_rng_double(&rng));
         const float org[3] = {(float)o[0], (float)o[1], (float)o[2]};
         const float dv[3] = {(float)dir[0], (float)dir[1], (float)dir[2]};
-        dc_interval_args ia = {DC_ABI_HEADER(dc_interval_args), d->instance, org, dv, (float)a, (float)e};
+        dc_interval_args ia = {DC_ABI_HEADER(dc_interval_args), d->instance, org, dv, (float)a, (float)e, 0};
         float majorant = -1.0f;
         assert_int_equal(d->desc->majorant(&ia, &majorant), DC_OK);
         for (uint32_t i = 0; i < DIRECT_BATCH; ++i)

@@ -13,6 +13,9 @@
 #include "test_vdb_util.h"
 
 static char log_text[8192];
+static uint32_t lod; /* the level of detail every call asks for (vdbt_set_lod) */
+
+void vdbt_set_lod(uint32_t level) { lod = level; }
 
 static void capture_log(const dc_host *host, dc_log_level level, const char *message)
 {
@@ -120,7 +123,7 @@ void vdbt_eval_at(const vdbt_instance *inst, float time, uint32_t n, const float
         memset(g, 0, sizeof g);
         for (uint32_t i = 0; i < m; ++i) t[i] = (float)i;
         dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), inst->data, m, x, y, z, t, dir, time,
-                          {{ss[0], ss[1], ss[2]}, {sa[0], sa[1], sa[2]}, {le[0], le[1], le[2]}, g}};
+                          {{ss[0], ss[1], ss[2]}, {sa[0], sa[1], sa[2]}, {le[0], le[1], le[2]}, g}, lod};
         inst->shader->eval(&a);
         for (uint32_t i = 0; i < m; ++i) {
             if (sigma_t) sigma_t[start + i] = ss[0][i] + sa[0][i];
@@ -141,14 +144,14 @@ void vdbt_bounds(const vdbt_instance *inst, float lower[3], float upper[3])
 uint32_t vdbt_samples(const vdbt_instance *inst, const float org[3], const float dir[3], float t0,
                       float t1)
 {
-    dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), inst->data, org, dir, t0, t1};
+    dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), inst->data, org, dir, t0, t1, lod};
     return inst->shader->samples(&a);
 }
 
 float vdbt_majorant(const vdbt_instance *inst, const float org[3], const float dir[3], float t0,
                     float t1)
 {
-    dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), inst->data, org, dir, t0, t1};
+    dc_interval_args a = {DC_ABI_HEADER(dc_interval_args), inst->data, org, dir, t0, t1, lod};
     float m = -1.0f;
     assert_non_null(inst->shader->majorant);
     assert_int_equal(inst->shader->majorant(&a, &m), DC_OK);
@@ -158,7 +161,7 @@ float vdbt_majorant(const vdbt_instance *inst, const float org[3], const float d
 dc_status vdbt_spans(const vdbt_instance *inst, const float org[3], const float dir[3], float t0,
                      float t1, dc_span *spans, uint32_t capacity, uint32_t *count)
 {
-    dc_spans_args a = {DC_ABI_HEADER(dc_spans_args), inst->data, org, dir, t0, t1, capacity, count, spans};
+    dc_spans_args a = {DC_ABI_HEADER(dc_spans_args), inst->data, org, dir, t0, t1, capacity, count, spans, lod};
     assert_non_null(inst->shader->spans);
     *count = 0;
     return inst->shader->spans(&a);

@@ -56,6 +56,10 @@ void vdbt_eval(const vdbt_instance *inst, uint32_t n, const float *px, const flo
 void vdbt_eval_at(const vdbt_instance *inst, float time, uint32_t n, const float *px, const float *py,
                   const float *pz, float *sigma_t, float *sigma_s_rgb, float *emission_rgb);
 
+/* The level of detail (dc_eval_args.lod, ABI 1.2) the calls below ask for
+ * from now on; 0 at the start. */
+void vdbt_set_lod(uint32_t lod);
+
 /* The shader's bounds() (asserts DC_OK). */
 void vdbt_bounds(const vdbt_instance *inst, float lower[3], float upper[3]);
 

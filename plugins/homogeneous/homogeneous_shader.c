@@ -135,7 +135,7 @@ static dc_status homogeneous_majorant(const dc_interval_args *args, float *out)
 static dc_status homogeneous_spans(const dc_spans_args *args)
 {
     const dc_interval_args whole = {DC_ABI_HEADER(dc_interval_args), args->instance, args->org, args->dir, args->t0,
-                                    args->t1};
+                                    args->t1, 0};
     float majorant;
     homogeneous_majorant(&whole, &majorant);
     const dc_span span = {args->t0, args->t1, 1u, majorant};

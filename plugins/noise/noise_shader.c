@@ -302,7 +302,7 @@ static dc_status noise_spans(const dc_spans_args *args)
             return DC_OK;
         }
     }
-    const dc_interval_args chord = {DC_ABI_HEADER(dc_interval_args), args->instance, args->org, args->dir, t0, t1};
+    const dc_interval_args chord = {DC_ABI_HEADER(dc_interval_args), args->instance, args->org, args->dir, t0, t1, 0};
     dc_span span = {t0, t1, noise_samples(&chord), 0.0f};
     noise_majorant(&chord, &span.majorant);
     args->spans[0] = span;

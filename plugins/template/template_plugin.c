@@ -205,7 +205,7 @@ static dc_status template_spans(const dc_spans_args *args)
     if (t0 < args->t0) t0 = args->t0;
     if (t1 > args->t1) t1 = args->t1;
     if (!(t1 > t0)) return DC_OK;
-    const dc_interval_args chord = {DC_ABI_HEADER(dc_interval_args), args->instance, args->org, args->dir, t0, t1};
+    const dc_interval_args chord = {DC_ABI_HEADER(dc_interval_args), args->instance, args->org, args->dir, t0, t1, 0};
     const dc_span span = {t0, t1, template_samples(&chord), s->density};
     args->spans[0] = span;
     *args->count = 1;

@@ -67,7 +67,7 @@ static void *work(void *arg)
                                   {{aligned->ss[0], aligned->ss[1], aligned->ss[2]},
                                    {aligned->sa[0], aligned->sa[1], aligned->sa[2]},
                                    {aligned->le[0], aligned->le[1], aligned->le[2]},
-                                   aligned->g}};
+                                   aligned->g}, 0};
                 w->shader->eval(&a);
                 const size_t row = (size_t)L->n[0] * ((size_t)j + (size_t)L->n[1] * (size_t)k);
                 for (uint32_t i = 0; i < m; ++i) {
