@@ -12,7 +12,7 @@
 #
 # Every target writes build/test-results/<suite>.result for tests/summarize.sh.
 
-CORE_TESTS := abi_layout api_preconditions convergence determinism errors estimators free_flight homogeneous host internals light_set lights motion overlap paths phase sampling spans volume_path batch
+CORE_TESTS := abi_layout api_preconditions convergence determinism errors estimators free_flight homogeneous host internals light_set lights motion overlap paths phase sampling spans volume_path batch lod
 
 CORE_TEST_CFLAGS := $(CSTD) $(WARN) $(OPT) $(USER_CFLAGS) -D_POSIX_C_SOURCE=200809L -Iinclude -Itests/support
 CORE_TEST_LIBS   := -lcmocka -lpthread $(LIB_LIBS)

@@ -37,7 +37,7 @@ static void plugin_file(char *out, size_t size, const char *name)
 /*==== Rendering one plugin =================================================*/
 
 #define RAYS 48
-#define OUTPUTS (RAYS * (3 * 3 + 3 + 3 + 1 + 3))
+#define OUTPUTS (RAYS * (3 * 3 + 3 + 3 + 1 + 3 + 6))
 
 /* A light along -z (travelling toward +z), irradiance (1, 2, 3). */
 static int light_down(void *user, const float P[3], const float u[3], dc_light_sample *out)
@@ -52,9 +52,10 @@ static int light_down(void *user, const float P[3], const float u[3], dc_light_s
 /* Every answer the library gives for RAYS rays through one compat_swirl
  * volume (parameters set to non-defaults unless `defaults`), overlapped by
  * a homogeneous box of g = -0.4 (so the phase mixture is exercised too):
- * three estimators, a march's transmittance and emission, a shadow march
- * and the scatter probability. */
-static void render(const char *plugin, int defaults, float out[OUTPUTS])
+ * three estimators, a march's transmittance and emission, a shadow march,
+ * the scatter probability and a path of 3 bounces; every call at level of
+ * detail `lod` (the path's bounces at lod + 1, 2, ...). */
+static void render_at(const char *plugin, int defaults, uint32_t lod, float out[OUTPUTS])
 {
     dc_context *ctx = dct_context_new(NULL);
     char file[1024];
@@ -90,22 +91,44 @@ static void render(const char *plugin, int defaults, float out[OUTPUTS])
             eo.estimator = (dc_estimator)e;
             eo.light_samples = 4;
             eo.light = light_down;
+            eo.lod = lod;
             dc_estimate_result er;
             assert_int_equal(dc_estimate(ctx, &ray, &eo, seg, &er), DC_OK);
             memcpy(o, er.radiance, sizeof er.radiance);
             o += 3;
         }
-        assert_int_equal(dc_march(ctx, &ray, NULL, seg), DC_OK);
+        dc_march_options mo;
+        dc_march_options_init(&mo);
+        mo.lod = lod;
+        assert_int_equal(dc_march(ctx, &ray, &mo, seg), DC_OK);
         dc_segments_transmittance(seg, 5.0f, o);
         dc_segments_emission(seg, o + 3);
         o[6] = dc_segments_scatter_probability(seg);
-        assert_int_equal(dc_transmittance(ctx, &ray, NULL, seg, o + 7), DC_OK);
+        assert_int_equal(dc_transmittance(ctx, &ray, &mo, seg, o + 7), DC_OK);
         o += 10;
+        dc_estimate_options eo;
+        dc_estimate_options_init(&eo);
+        eo.light = light_down;
+        eo.lod = lod;
+        dc_path_options po;
+        dc_path_options_init(&po);
+        po.primary = &eo;
+        po.max_bounces = 3;
+        po.split = 2;
+        for (uint32_t k = 0; k < DC_PATH_LOD_BOUNCES; ++k) po.lod_bounce[k] = lod ? 1 + k : 0;
+        dc_path_result pr;
+        pr.struct_size = sizeof pr;
+        assert_int_equal(dc_volume_path(ctx, &ray, &po, seg, &pr, NULL), DC_OK);
+        memcpy(o, pr.radiance, sizeof pr.radiance);
+        memcpy(o + 3, pr.transmittance, sizeof pr.transmittance);
+        o += 6;
     }
     assert_int_equal((int)(o - out), OUTPUTS);
     dc_segments_destroy(seg);
     dc_context_destroy(ctx);
 }
+
+static void render(const char *plugin, int defaults, float out[OUTPUTS]) { render_at(plugin, defaults, 0, out); }
 
 static int count_differences(const float *a, const float *b, int n)
 {
@@ -133,6 +156,24 @@ static void test_plugins_of_every_minor_render_alike(void **state)
     assert_true(positive > OUTPUTS / 2);
     print_message("1.0, 1.1 and 1.2 builds: %d outputs each, 0 differences; defaults differ in %d\n", OUTPUTS,
                   count_differences(plain, v11, OUTPUTS));
+}
+
+/* Levels of detail (ABI 1.2): a 1.0 and a 1.1 plugin, whose dc_eval_args,
+ * dc_interval_args and dc_spans_args end before `lod`, render the same bits
+ * whatever level a host asks for (estimates, marches, shadow rays, paths). */
+static void test_plugins_without_levels_ignore_lod(void **state)
+{
+    (void)state;
+    static float at0[OUTPUTS], at3[OUTPUTS];
+    const char *names[2] = {"compat_v1_0", "compat_v1_1"};
+    for (int k = 0; k < 2; ++k) {
+        render_at(names[k], 0, 0, at0);
+        render_at(names[k], 0, 3, at3);
+        assert_int_equal(count_differences(at0, at3, OUTPUTS), 0);
+    }
+    print_message("1.0 and 1.1 builds at level of detail 0 and 3 (paths' bounces at 4, 5, ...): %d outputs each, "
+                  "0 differences\n",
+                  OUTPUTS);
 }
 
 /* The descriptors a host reads back are in its own layout, whatever the
@@ -301,6 +342,7 @@ int main(int argc, char **argv)
     build_dir = argv[1];
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_plugins_of_every_minor_render_alike),
+        cmocka_unit_test(test_plugins_without_levels_ignore_lod),
         cmocka_unit_test(test_descriptors_read_at_the_plugins_stride),
         cmocka_unit_test(test_broken_versioned_tables_refused),
         cmocka_unit_test(test_option_structs_of_every_size),
