@@ -24,7 +24,8 @@ static void usage(FILE *out)
             "  --out DIR        results.csv, cached references, scratch files\n"
             "  --dcrender FILE  the host renderer, for the threads section (optional)\n"
             "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads,\n"
-            "                   dense_copy\n"
+            "                   dense_copy,depth (depth: regime (c) per depth choice, not in the\n"
+            "                   default run)\n"
             "  --regimes IDS    equal-error regimes to run (default abcde)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
             "  --guide-points K light-guide points of the guided decoupled sweep (default 16;\n"
@@ -108,7 +109,7 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads", "dense_copy"};
+    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads", "dense_copy", "depth"};
     if (sections) {
         char copy[256];
         snprintf(copy, sizeof copy, "%s", sections);
@@ -140,6 +141,7 @@ int main(int argc, char **argv)
     if (wants(sections, "batching")) bad |= section_batching(&opt, &res);
     if (wants(sections, "threads")) bad |= section_threads(&opt, &res);
     if (wants(sections, "dense_copy")) bad |= section_dense_copy(&opt, &res);
+    if (sections && wants(sections, "depth")) bad |= section_depth(&opt, &res);
     results_close(&res);
     fprintf(stderr, "dcbench: %.0f s; results in %s\n", clock_wall() - t0, csv);
     if (bad) fprintf(stderr, "dcbench: some sections failed (see above)\n");

@@ -63,19 +63,19 @@ static void stage_e(scene *sc, float aspect) { stage_lamp_in_fog(sc, aspect); }
 
 static const regime regimes[] = {
     {'a', "a_cloud_point", "WDAS cloud, one point light, 1 ray per pixel centre",
-     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 0, 0.0f}, stage_a, 32, 32, 1, 1, 1, 0, 0, 1.0f, 4.0f, 32, 0.003, 0.01,
+     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 0, 0.0f, 0}, stage_a, 32, 32, 1, 1, 1, 0, 0, 1.0f, 4.0f, 32, 0.003, 0.01,
      {0.25f, 0.5f, 1, 2, 4}, 5, {1}, 1, {0.125f, 0.25f, 0.5f, 1, 2, 4}, 6, DC_DISTANCE_SCATTER, 0},
     {'b', "b_cloud_eight_lights", "WDAS cloud, 8 coloured sphere lights, 16+ rays per pixel",
-     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 0, 0.0f}, stage_b, 16, 16, 0, 16, 0, 0, 0, 1.0f, 2.0f, 16, 0.004, 0.015,
+     {MEDIUM_CLOUD, 0, 0.05f, 0.9f, 0.3f, 0, NULL, 0, 0.0f, 0}, stage_b, 16, 16, 0, 16, 0, 0, 0, 1.0f, 2.0f, 16, 0.004, 0.015,
      {0.25f, 0.5f, 1, 2}, 4, {1, 4, 16}, 3, {0.125f, 0.25f, 0.5f, 1}, 4, DC_DISTANCE_SCATTER, 0},
     {'c', "c_cloud_multiple", "WDAS cloud, all orders of scattering (roulette), 1 sphere light, 64+ rays per pixel",
-     {MEDIUM_CLOUD, 0, 0.05f, 0.95f, 0.3f, 0, NULL, 0, 0.0f}, stage_c, 12, 12, 0, 64, 0, 64, 8, 0.5f, 0.0f, 0, 0.006, 0.0,
+     {MEDIUM_CLOUD, 0, 0.05f, 0.95f, 0.3f, 0, NULL, 0, 0.0f, 0}, stage_c, 12, 12, 0, 64, 0, 64, 8, 0.5f, 0.0f, 0, 0.006, 0.0,
      {0.25f, 0.5f, 1}, 3, {1, 4}, 2, {0.125f, 0.25f, 0.5f}, 3, DC_DISTANCE_SCATTER, 1},
     {'d', "d_dense_smoke", "smoke.vdb, optical depth > 10, 1 sphere light, 16+ rays per pixel",
-     {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 0, 0.0f}, stage_d, 12, 16, 0, 16, 0, 0, 0, 1.0f, 16.0f, 16, 0.004, 0.015,
+     {MEDIUM_SMOKE, 0, 2.0f, 0.9f, 0.0f, 0, NULL, 0, 0.0f, 0}, stage_d, 12, 16, 0, 16, 0, 0, 0, 1.0f, 16.0f, 16, 0.004, 0.015,
      {1, 2, 4}, 3, {4, 16}, 2, {1, 2, 4}, 3, DC_DISTANCE_SCATTER, 0},
     {'e', "e_lamp_in_fog", "noise cloud in thin fog, a point lamp and a narrow spot in the fog, 16+ rays per pixel",
-     {MEDIUM_FOG_CLOUD, 0, 6.0f, 0.9f, 0.3f, 0, NULL, 0, 0.08f}, stage_e, 24, 16, 0, 16, 0, 0, 0, 1.0f, 2.0f, 16, 0.0025,
+     {MEDIUM_FOG_CLOUD, 0, 6.0f, 0.9f, 0.3f, 0, NULL, 0, 0.08f, 0}, stage_e, 24, 16, 0, 16, 0, 0, 0, 1.0f, 2.0f, 16, 0.0025,
      0.015, {0.25f, 0.5f, 1, 2}, 4, {1, 4, 16}, 3, {0.25f, 0.5f, 1, 2}, 4, DC_DISTANCE_EQUIANGULAR, 0},
 };
 

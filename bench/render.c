@@ -112,6 +112,8 @@ dc_status render_sample(const renderer *r, int tid, const render_settings *rs, c
     po.indirect = &indirect;
     po.max_bounces = rs->max_bounces > 0 ? (uint32_t)rs->max_bounces : 0u;
     po.roulette_depth = rs->roulette_depth > 0 ? (uint32_t)rs->roulette_depth : 0u;
+    po.free_flight_depth = rs->free_flight_depth;
+    memcpy(po.lod_bounce, rs->lod_bounce, sizeof po.lod_bounce);
     /* The media float in black space: no surfaces, nothing behind. */
     dc_path_result res;
     res.struct_size = (uint32_t)sizeof res;

@@ -35,6 +35,9 @@ typedef struct render_settings {
                                reaches a sphere light (lights_pdf), power heuristic */
     dc_distance_sampling distance_sampling; /* decoupled: sigma_s T alone, or one-sample MIS with
                                                equiangular sampling toward the light sample */
+    uint32_t free_flight_depth; /* from this bounce on, continuing rays by free flight (0: never) */
+    uint32_t lod_bounce[DC_PATH_LOD_BOUNCES]; /* levels of detail of the continuing rays by bounce
+                                                 (dc_path_options.lod_bounce); all 0: none */
 } render_settings;
 
 /*! render_settings_init() : decoupled, rate 1 (shadow rays too), L 1, per-step jitter,

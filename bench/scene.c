@@ -35,6 +35,7 @@ static int medium_settings(const bench_paths *paths, const scene_options *opt, c
         snprintf(buf[n++], sizeof buf[0], "density_scale=%.9g", (double)opt->density);
         snprintf(buf[n++], sizeof buf[0], "albedo=%.9g", (double)opt->albedo);
         snprintf(buf[n++], sizeof buf[0], "g=%.9g", (double)opt->g);
+        if (opt->levels > 0) snprintf(buf[n++], sizeof buf[0], "levels=%d", opt->levels);
         break;
     case MEDIUM_FOG_CLOUD:
         *name = "noise";

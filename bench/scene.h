@@ -50,6 +50,7 @@ typedef struct scene_options {
     int own_instance;           /* also instantiate the shader outside the context
                                    (one-volume media only) */
     float fog;                  /* fog-cloud: the fog's extinction (density is the cloud's) */
+    int levels;                 /* vdb: levels of detail built (vdb.so's `levels`), 0 = none */
 } scene_options;
 
 typedef struct scene {

@@ -108,7 +108,7 @@ static double run_eval(const shader_instance *si, const point_set *ps, uint32_t 
 int section_batching(const bench_options *opt, results *res)
 {
     static scene sc;
-    scene_options so = {MEDIUM_CLOUD, 25, 0.05f, 0.9f, 0.3f, 0, NULL, 1, 0.0f};
+    scene_options so = {MEDIUM_CLOUD, 25, 0.05f, 0.9f, 0.3f, 0, NULL, 1, 0.0f, 0};
     if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
     stage_cloud_front(&sc, 1.0f);
     point_set ps;

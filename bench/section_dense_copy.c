@@ -23,7 +23,7 @@
 /* The cloud as the overhead section renders it. */
 static dc_status make_scene(const bench_options *opt, medium_kind medium, scene *sc)
 {
-    scene_options so = {medium, 25, 0.05f, 0.8f, 0.3f, 0, NULL, 0, 0.0f};
+    scene_options so = {medium, 25, 0.05f, 0.8f, 0.3f, 0, NULL, 0, 0.0f, 0};
     const dc_status st = scene_create(sc, &opt->paths, &so);
     if (st != DC_OK) return st;
     stage_cloud_front(sc, 1.0f);

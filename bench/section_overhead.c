@@ -50,7 +50,7 @@ static void stage_case(scene *sc, medium_kind medium)
 static int measure_overhead(const bench_options *opt, results *res, const overhead_case *oc)
 {
     static scene sc;
-    scene_options so = {oc->medium, 25, oc->density, 0.8f, 0.3f, 1, NULL, 0, 0.0f};
+    scene_options so = {oc->medium, 25, oc->density, 0.8f, 0.3f, 1, NULL, 0, 0.0f, 0};
     if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
     stage_case(&sc, oc->medium);
     renderer r;
@@ -155,7 +155,7 @@ static void fit_line_relative(const double *x, const double *y, int n, double *a
 static int measure_fixed_cost(const bench_options *opt, results *res)
 {
     static scene sc;
-    scene_options so = {MEDIUM_DENSE, FIXED_SAMPLES, 1.0f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_DENSE, FIXED_SAMPLES, 1.0f, 0.8f, 0.0f, 0, NULL, 0, 0.0f, 0};
     if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
     stage_dense_block(&sc, 1.0f);
     renderer r;
@@ -225,7 +225,7 @@ static int measure_allocations(const bench_options *opt, results *res, double *w
     dc_allocator alloc;
     counting_allocator_init(&counts, &alloc);
     static scene sc;
-    scene_options so = {MEDIUM_CLOUD, 25, 0.05f, 0.9f, 0.3f, 0, &alloc, 1, 0.0f};
+    scene_options so = {MEDIUM_CLOUD, 25, 0.05f, 0.9f, 0.3f, 0, &alloc, 1, 0.0f, 0};
     if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
     stage_cloud_front(&sc, 1.0f);
     stage_eight_spheres(&sc);

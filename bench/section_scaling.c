@@ -154,7 +154,7 @@ static int run_medium(const bench_options *opt, results *res, medium_kind medium
 {
     const char *name = medium == MEDIUM_DENSE ? "dense" : "wdas";
     static scene sc; /* large (the timing shim lives inside); one at a time */
-    scene_options so = {medium, 25, 1.0f, 0.8f, 0.3f, 0, NULL, 0, 0.0f};
+    scene_options so = {medium, 25, 1.0f, 0.8f, 0.3f, 0, NULL, 0, 0.0f, 0};
     if (medium == MEDIUM_CLOUD) so.density = 0.05f;
     if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
     if (medium == MEDIUM_DENSE) {

@@ -94,7 +94,7 @@ static double run_own(const scene *sc, int threads, int spp)
 int section_threads(const bench_options *opt, results *res)
 {
     static scene sc;
-    scene_options so = {MEDIUM_CLOUD, 25, 0.05f, 0.9f, 0.3f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_CLOUD, 25, 0.05f, 0.9f, 0.3f, 0, NULL, 0, 0.0f, 0};
     if (scene_create(&sc, &opt->paths, &so) != DC_OK) return 1;
     stage_cloud_front(&sc, (float)THREADS_W / THREADS_H);
     stage_point_sun(&sc);

@@ -1,5 +1,5 @@
 /*
- * sections.h - the six parts of the benchmark. Each prints its table to
+ * sections.h - the seven parts of the benchmark. Each prints its table to
  * stdout, writes its rows to results.csv and adds its figures to the
  * summary line. @return 0 on success, non-zero when it could not run.
  */
@@ -26,5 +26,6 @@ int section_overhead(const bench_options *opt, results *res);
 int section_batching(const bench_options *opt, results *res);
 int section_threads(const bench_options *opt, results *res);
 int section_dense_copy(const bench_options *opt, results *res);
+int section_depth(const bench_options *opt, results *res);
 
 #endif

@@ -271,7 +271,7 @@ static void test_renderer_variants_agree(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.6f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.6f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     const float sphere[3] = {0.0f, 1.6f, 0.2f}, Ls[3] = {3, 3, 3};
     const float point[3] = {0.5f, -0.4f, 0.1f}, Ip[3] = {0.2f, 0.2f, 0.2f};
@@ -388,7 +388,7 @@ static void test_dense_step_counts(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     dc_segments *seg;
     assert_int_equal(dc_segments_create(sc.ctx, &seg), DC_OK);
@@ -430,7 +430,7 @@ static void test_shadow_factor(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_DENSE, 25, 0.2f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_DENSE, 25, 0.2f, 0.8f, 0.0f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     const float point[3] = {0.0f, 3.0f, 0.0f}, I[3] = {1, 1, 1};
     light_set_add_point(&sc.lights, point, I);
@@ -520,7 +520,7 @@ static void test_timed_shader_and_allocator(void **state)
     dc_allocator alloc;
     counting_allocator_init(&counts, &alloc);
     scene plain, timed;
-    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, &alloc, 0, 0.0f};
+    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, &alloc, 0, 0.0f, 0};
     assert_int_equal(scene_create(&plain, &no_paths, &so), DC_OK);
     assert_true(counting_allocator_allocs(&counts) > 0);
     so.timed = 1;
@@ -552,7 +552,7 @@ static void test_timed_shader_forwards_spans(void **state)
 {
     (void)state;
     scene plain, timed;
-    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.3f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.3f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&plain, &no_paths, &so), DC_OK);
     so.timed = 1;
     assert_int_equal(scene_create(&timed, &no_paths, &so), DC_OK);

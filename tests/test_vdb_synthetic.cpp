@@ -545,6 +545,107 @@ void test_brick_pool_equals_tree(void **)
     assert_true(nonzero > 1000);
 }
 
+/* Levels of detail (`levels`, dc_eval_args.lod): level l is the mean over
+ * 2^l voxels per axis, centred where those voxels are, so trilinear reads
+ * of a linear field reproduce it at every level (where the coarse stencil
+ * lies inside the data); it is stepped at its own voxel size; level 0 of an
+ * instance with levels is the instance without, bit for bit; a lod past the
+ * levels reads the coarsest; an instance without levels ignores the lod;
+ * the bounds grow by what the coarsest level reads past the data. */
+void test_levels_of_detail(void **)
+{
+    const openvdb::math::Transform::Ptr xfs[2] = {openvdb::math::Transform::createLinearTransform(0.5),
+                                                  to_openvdb(rotated_affine())};
+    const char *files[2] = {"linear.vdb", "linear_rotated.vdb"};
+    for (int f = 0; f < 2; ++f) {
+        vdbt_instance inst = open_ok(path_of(files[f]), {{"levels", "2"}});
+        std::printf("  %s", vdbt_log());
+        /* index [1.6, 5.4]^3: inside the coarse voxels that hold only data at both levels */
+        std::vector<openvdb::Vec3d> pts = points_inside(*xfs[f], 1.6, 5.4, 2000);
+        std::vector<float> px, py, pz, st(pts.size());
+        for (auto &p : pts) {
+            px.push_back((float)p.x());
+            py.push_back((float)p.y());
+            pz.push_back((float)p.z());
+        }
+        for (uint32_t lod = 0; lod <= 3; ++lod) {
+            vdbt_set_lod(lod);
+            vdbt_eval(&inst, (uint32_t)pts.size(), px.data(), py.data(), pz.data(), st.data(), nullptr, nullptr);
+            double worst = 0.0;
+            for (size_t i = 0; i < pts.size(); ++i) {
+                const double want = field(openvdb::Vec3d(px[i], py[i], pz[i]));
+                worst = std::max(worst, std::fabs(st[i] - want) / std::max(1.0, std::fabs(want)));
+            }
+            std::printf("  %s, level %u: worst relative error against the linear field %.3g\n", files[f],
+                        (unsigned)lod, worst);
+            assert_true(worst < 16 * FLT_EPSILON);
+        }
+        vdbt_set_lod(0);
+        vdbt_close(&inst);
+    }
+
+    /* Level 0 with levels built, and any lod without them, read the finest
+     * grid bit for bit; lod 3 and up read level 2; a coarse level differs. */
+    vdbt_instance none = open_ok(path_of("sparse_random.vdb")), two = open_ok(path_of("sparse_random.vdb"), {{"levels", "2"}});
+    auto xf = openvdb::math::Transform::createLinearTransform(1.0);
+    std::vector<openvdb::Vec3d> pts = points_inside(*xf, -34.0, 34.0, 20000);
+    std::vector<float> px, py, pz;
+    for (auto &p : pts) {
+        px.push_back((float)p.x());
+        py.push_back((float)p.y());
+        pz.push_back((float)p.z());
+    }
+    const uint32_t n = (uint32_t)pts.size();
+    std::vector<float> fine(n), a(n), b(n), c(n);
+    vdbt_eval(&none, n, px.data(), py.data(), pz.data(), fine.data(), nullptr, nullptr);
+    vdbt_eval(&two, n, px.data(), py.data(), pz.data(), a.data(), nullptr, nullptr);
+    assert_memory_equal(fine.data(), a.data(), n * sizeof(float));
+    vdbt_set_lod(2);
+    vdbt_eval(&none, n, px.data(), py.data(), pz.data(), a.data(), nullptr, nullptr);
+    assert_memory_equal(fine.data(), a.data(), n * sizeof(float));
+    vdbt_eval(&two, n, px.data(), py.data(), pz.data(), b.data(), nullptr, nullptr);
+    vdbt_set_lod(7);
+    vdbt_eval(&two, n, px.data(), py.data(), pz.data(), c.data(), nullptr, nullptr);
+    assert_memory_equal(b.data(), c.data(), n * sizeof(float));
+    int differ = 0;
+    double sum_fine = 0.0, sum_coarse = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        differ += b[i] != fine[i];
+        sum_fine += fine[i];
+        sum_coarse += b[i];
+    }
+    std::printf("  sparse_random.vdb: level 2 differs from level 0 at %d of %u points; mean %.5g against %.5g\n",
+                differ, (unsigned)n, sum_coarse / n, sum_fine / n);
+    assert_true(differ > (int)n / 20);
+    /* the mean filter keeps the mass: the means over the points agree to their noise */
+    assert_true(std::fabs(sum_coarse - sum_fine) < 0.15 * sum_fine);
+    vdbt_set_lod(0);
+    vdbt_close(&none);
+    vdbt_close(&two);
+
+    /* Steps: 8 world units along x of 0.5 voxels are 16 voxels, 8 at level 1,
+     * 4 at level 2 (and 4 past it); 16 at any lod without levels. */
+    vdbt_instance coarse = open_ok(path_of("coarse.vdb"), {{"levels", "2"}}), plain = open_ok(path_of("coarse.vdb"));
+    const float org[3] = {0, 0, 0}, x[3] = {1, 0, 0};
+    const uint32_t want[4] = {16, 8, 4, 4};
+    for (uint32_t lod = 0; lod <= 3; ++lod) {
+        vdbt_set_lod(lod);
+        assert_int_equal(vdbt_samples(&coarse, org, x, 0.0f, 8.0f), want[lod]);
+        assert_int_equal(vdbt_samples(&plain, org, x, 0.0f, 8.0f), 16);
+    }
+    vdbt_set_lod(0);
+    /* Bounds: padded by 1 voxel without levels, by (3 * 4 - 1) / 2 = 5.5 with two. */
+    float lo0[3], hi0[3], lo2[3], hi2[3];
+    vdbt_bounds(&plain, lo0, hi0);
+    vdbt_bounds(&coarse, lo2, hi2);
+    for (int k = 0; k < 3; ++k) {
+        assert_float_equal(lo0[k] - lo2[k], 4.5f * 0.5f, 1e-4);
+        assert_float_equal(hi2[k] - hi0[k], 4.5f * 0.5f, 1e-4);
+    }
+    vdbt_close(&coarse);
+    vdbt_close(&plain);
+}
+
 /* A double grid is read and sampled like a float one. */
 void test_double_grid(void **)
 {
@@ -750,9 +851,12 @@ const uint32_t SPAN_ROOM = 64;
  * the interval, and their samples() are the shader's count over them. */
 void test_spans_cover_what_is_there(void **)
 {
-    for (int pass = 0; pass < 3; ++pass) {
+    for (int run = 0; run < 9; ++run) {
         /* trilinear, nearest, and trilinear under velocity blur (the glow
-         * and the tiles moving up to 21 units, several bricks, each way) */
+         * and the tiles moving up to 21 units, several bricks, each way),
+         * each at levels of detail 0, 1 and 2 (`levels` 2 for the last two) */
+        const int pass = run / 3;
+        const uint32_t lod = (uint32_t)(run % 3);
         const bool nearest = pass == 1, moving = pass == 2;
         std::vector<vdbt_param> params = {{"density_scale", "1.5"},
                                           {"emission_grid", "glow"},
@@ -761,6 +865,8 @@ void test_spans_cover_what_is_there(void **)
             params.push_back({"velocity_grid", "vel"});
             params.push_back({"velocity_scale", "12"});
         }
+        if (lod > 0) params.push_back({"levels", "2"});
+        vdbt_set_lod(lod);
         vdbt_instance inst = open_ok(path_of("sparse_spans.vdb"), params);
         float lo[3], hi[3];
         vdbt_bounds(&inst, lo, hi);
@@ -818,14 +924,15 @@ void test_spans_cover_what_is_there(void **)
                     fail_msg("ray %d: sample %g above its span's majorant %g", r, st[i], spans[k].majorant);
             }
         }
-        std::printf("  %s: %ld non-zero samples (%ld glowing only), all inside spans covering %.1f%% of the "
-                    "intervals\n",
-                    moving ? "moving" : nearest ? "nearest" : "trilinear", nonzero, glowing,
+        std::printf("  %s, level %u: %ld non-zero samples (%ld glowing only), all inside spans covering %.1f%% of "
+                    "the intervals\n",
+                    moving ? "moving" : nearest ? "nearest" : "trilinear", (unsigned)lod, nonzero, glowing,
                     100.0 * covered / total);
         assert_true(nonzero > 1000 && glowing > 50); /* the rays met the volume and the glow */
         assert_true(covered < (moving ? 0.7 : 0.5) * total); /* and the spans skip much of it */
         vdbt_close(&inst);
     }
+    vdbt_set_lod(0);
 }
 
 /* One voxel: one span at the voxel's value (bricks of 8 voxels, index
@@ -1212,6 +1319,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_nearest_returns_voxel_values),
         cmocka_unit_test(test_matches_openvdb_samplers),
         cmocka_unit_test(test_brick_pool_equals_tree),
+        cmocka_unit_test(test_levels_of_detail),
         cmocka_unit_test(test_double_grid),
         cmocka_unit_test(test_bounds_rotated_nonuniform),
         cmocka_unit_test(test_samples_follow_voxel_size),

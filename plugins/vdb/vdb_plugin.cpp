@@ -38,6 +38,7 @@ enum {
     P_SHUTTER_OPEN,
     P_SHUTTER_CLOSE,
     P_BRICK_POOL_MB,
+    P_LEVELS,
     P_PHASE,
     P_COUNT = P_PHASE + PHASE_PARAM_COUNT
 };
@@ -55,6 +56,14 @@ dc_param_desc float_param(const char *name, float def, uint32_t flags, double lo
 {
     dc_param_desc d = {DC_ABI_HEADER(dc_param_desc), name, DC_PARAM_FLOAT, 0,
                        {{def, 0, 0}, 0, nullptr}, flags, lo, hi, help, label, "number", page};
+    return d;
+}
+
+dc_param_desc int_param(const char *name, int32_t def, int32_t lo, int32_t hi, const char *help, const char *label,
+                        const char *page)
+{
+    dc_param_desc d = {DC_ABI_HEADER(dc_param_desc), name, DC_PARAM_INT, 0, {{0, 0, 0}, def, nullptr},
+                       DC_PARAM_HAS_MIN | DC_PARAM_HAS_MAX, double(lo), double(hi), help, label, "number", page};
     return d;
 }
 
@@ -130,6 +139,11 @@ const dc_param_desc params[P_COUNT] = {
                 "instead of the tree (the same values, several times faster); a grid whose blocks do "
                 "not fit, and every grid at 0, is read through its tree.",
                 "Brick pool (MB)", "Sampling"),
+    int_param("levels", 0, 0, 2,
+              "Coarser versions of the grids a host may ask deep rays to read (dc_eval_args.lod): 1 builds "
+              "a 2x level, 2 also a 4x one, each the mean over 2^l voxels per axis, stepped at its own voxel "
+              "size, with spans and majorants that bound it. 0: none (the host's lod is ignored).",
+              "Levels of detail", "Sampling"),
     PHASE_PARAM_DESCS("Phase"),
 };
 
@@ -222,6 +236,7 @@ dcvdb::Settings read_settings(const dc_init_args *args, const std::string &label
     s.shutter_open = float_value(args, P_SHUTTER_OPEN);
     s.shutter_close = float_value(args, P_SHUTTER_CLOSE);
     s.brick_pool_mb = float_value(args, P_BRICK_POOL_MB);
+    s.levels = *static_cast<const int32_t *>(args->values[P_LEVELS]);
     for (int p : {P_VELOCITY_SCALE, P_VELOCITY_TIME, P_SHUTTER_OPEN, P_SHUTTER_CLOSE})
         if (!std::isfinite(float_value(args, p)))
             throw dcvdb::Error(DC_ERROR_INVALID_ARGUMENT,
@@ -282,12 +297,19 @@ dc_status vdb_bounds(const dc_bounds_args *args)
     return DC_OK;
 }
 
+/* The level of detail a host of ABI 1.2 or later asks for (0 from older
+ * hosts, whose structs end before the field). */
+template <class Args> uint32_t lod_of(const Args *args)
+{
+    return args->struct_size >= offsetof(Args, lod) + sizeof args->lod ? args->lod : 0u;
+}
+
 uint32_t vdb_samples(const dc_interval_args *args)
 {
     const Instance *inst = static_cast<const Instance *>(args->instance);
     if (!inst) return 1;
     try {
-        return inst->volume->samples(args->org, args->dir, args->t0, args->t1);
+        return inst->volume->samples(args->org, args->dir, args->t0, args->t1, lod_of(args));
     } catch (...) {
         return 1;
     }
@@ -298,7 +320,7 @@ void vdb_eval(const dc_eval_args *args)
     const Instance *inst = static_cast<const Instance *>(args->instance);
     if (!inst) return;
     try {
-        inst->volume->eval(*args);
+        inst->volume->eval(*args, lod_of(args));
     } catch (const std::exception &e) {
         /* outputs stay as the host zero-filled them: an empty medium */
         log_message(inst->host, DC_LOG_ERROR, inst->volume->label() + ": eval failed: " + e.what());
@@ -325,7 +347,8 @@ dc_status vdb_spans(const dc_spans_args *args)
     const Instance *inst = static_cast<const Instance *>(args->instance);
     if (!inst) return DC_ERROR_INVALID_ARGUMENT;
     try {
-        const int n = inst->volume->spans(args->org, args->dir, args->t0, args->t1, args->spans, args->capacity);
+        const int n = inst->volume->spans(args->org, args->dir, args->t0, args->t1, args->spans, args->capacity,
+                                          lod_of(args));
         if (n < 0) return DC_ERROR_UNSUPPORTED;
         *args->count = (uint32_t)n;
         return DC_OK;

@@ -242,6 +242,7 @@ private:
 };
 
 struct Volume::Impl {
+    static constexpr uint32_t MAX_LEVELS = 2;
     Settings settings;
     const dc_host *host = nullptr;
     std::string label;
@@ -254,14 +255,24 @@ struct Volume::Impl {
     /* Max density per brick of BRICK^3 voxels (coarse index = voxel index
      * / BRICK), background = the max over the whole grid's background. */
     FloatGrid::Ptr brick_max;
-    /* For spans(): per brick, the max over the voxels a sample inside it
-     * can read (the brick grown by one voxel, and with velocity blur by as
+    /* For spans() at each level of detail: per brick, the max over the
+     * voxels a sample inside it can read (the brick grown by one voxel at
+     * level 0, by 2 and 4 at levels 1 and 2, and with velocity blur by as
      * many bricks as a lookup point moves), and the same for the emission
      * grid; null when spans are not offered. */
-    FloatGrid::Ptr reach, emission_reach;
-    /* The same as arrays, when both fit (dense_reach set). */
-    bool dense_reach = false;
-    BrickArray reach_array, emission_reach_array;
+    struct Reach {
+        FloatGrid::Ptr reach, emission_reach;
+        /* The same as arrays, when both fit (dense set). */
+        bool dense = false;
+        BrickArray reach_array, emission_reach_array;
+    };
+    Reach reach[1 + MAX_LEVELS];
+    /* Levels of detail (settings.levels of them, 0 to MAX_LEVELS): each
+     * sampled grid filtered by the mean over 2^l voxels per axis, with its
+     * own map (the finest grid's index space scaled) and brick pool;
+     * level[l - 1][k] is grid k (density, emission, temperature) at level l. */
+    uint32_t levels = 0;
+    SampledGrid level[MAX_LEVELS][3];
     vdb_blackbody_table blackbody;
     /* Velocity blur: the grid (null when off), its world-to-index map, and
      * the furthest any lookup point is moved within the shutter (object
@@ -270,12 +281,21 @@ struct Volume::Impl {
     openvdb::math::Mat4d velocity_to_index;
     double motion_reach = 0.0;
 
-    template <bool Nearest> void eval_with(const dc_eval_args &args) const;
+    /* The level the host's lod asks for: the coarsest there is past it. */
+    uint32_t level_of(uint32_t lod) const { return lod < levels ? lod : levels; }
+    /* Grid k (0 density, 1 emission, 2 temperature) at level l. */
+    const SampledGrid &grid_at(int k, uint32_t l) const
+    {
+        const SampledGrid *base[3] = {&density, &emission, &temperature};
+        return l == 0 ? *base[k] : level[l - 1][k];
+    }
+
+    template <bool Nearest> void eval_with(const dc_eval_args &args, uint32_t l) const;
     /* The closure of points [first, first + n) of the batch, read at
-     * (px, py, pz)[0, n). */
+     * (px, py, pz)[0, n), at level l. */
     template <bool Nearest>
-    void eval_points(const dc_eval_args &args, uint32_t first, uint32_t n, const float *px, const float *py,
-                     const float *pz) const;
+    void eval_points(const dc_eval_args &args, uint32_t l, uint32_t first, uint32_t n, const float *px,
+                     const float *py, const float *pz) const;
 };
 
 namespace {
@@ -346,16 +366,18 @@ FloatGrid::Ptr brick_maxima(const FloatGrid &grid)
     return coarse;
 }
 
-/* Per brick, the max over the voxels within one voxel of it (voxel
- * indices 8k - 1 .. 8k + 8 on each axis, what a trilinear sample in the
- * brick reads), positive values only, as a coarse grid of brick_maxima's
- * layout. A voxel on a brick's face also counts for the brick beyond that
- * face; a tile counts for the bricks it covers grown by one voxel. Tighter
- * than the max over the 26 neighbouring bricks: a brick beside the data is
- * empty unless the data touches its face (on the WDAS cloud, 0.72 instead
- * of 1.27 million voxels are occupied). Tiles are filled lowest first,
- * since a fill overwrites; voxels are then merged by max. */
-FloatGrid::Ptr voxel_reach(const FloatGrid &grid)
+/* Per brick, the max over the voxels within pad voxels of it (voxel
+ * indices 8k - pad .. 8k + 7 + pad on each axis; pad 1: what a trilinear
+ * sample in the brick reads, 2 and 4: what it reads at levels of detail 1
+ * and 2), positive values only, as a coarse grid of brick_maxima's layout.
+ * A voxel within pad of a brick's face also counts for the brick beyond
+ * that face; a tile counts for the bricks it covers grown by pad voxels.
+ * Tighter than the max over the 26 neighbouring bricks: a brick beside the
+ * data is empty unless the data comes within pad of its face (on the WDAS
+ * cloud at pad 1, 0.72 instead of 1.27 million voxels are occupied). Tiles
+ * are filled lowest first, since a fill overwrites; voxels are then merged
+ * by max. */
+FloatGrid::Ptr voxel_reach(const FloatGrid &grid, int pad)
 {
     FloatGrid::Ptr out = FloatGrid::create(0.0f);
     std::vector<std::pair<float, openvdb::CoordBBox>> tiles;
@@ -363,30 +385,68 @@ FloatGrid::Ptr voxel_reach(const FloatGrid &grid)
         if (it.isVoxelValue() || !(*it > 0.0f)) continue;
         openvdb::CoordBBox box;
         it.getBoundingBox(box);
-        tiles.emplace_back(*it, openvdb::CoordBBox(box.min().offsetBy(-1) >> BRICK_LOG2,
-                                                   box.max().offsetBy(1) >> BRICK_LOG2));
+        tiles.emplace_back(*it, openvdb::CoordBBox(box.min().offsetBy(-pad) >> BRICK_LOG2,
+                                                   box.max().offsetBy(pad) >> BRICK_LOG2));
     }
     std::sort(tiles.begin(), tiles.end(),
               [](const std::pair<float, openvdb::CoordBBox> &a,
                  const std::pair<float, openvdb::CoordBBox> &b) { return a.first < b.first; });
     for (const auto &t : tiles) out->tree().fill(t.second, t.first, true);
     auto acc = out->getAccessor();
-    const int last = (1 << BRICK_LOG2) - 1;
     for (auto it = grid.tree().cbeginValueAll(); it; ++it) {
         if (!it.isVoxelValue() || !(*it > 0.0f)) continue;
         const float v = *it;
-        const openvdb::Coord c = it.getCoord(), b = c >> BRICK_LOG2;
-        /* per axis: the voxel's brick, and the one across the face it lies on */
-        int lo[3], hi[3];
-        for (int k = 0; k < 3; ++k) {
-            lo[k] = (c[k] & last) == 0 ? -1 : 0;
-            hi[k] = (c[k] & last) == last ? 1 : 0;
-        }
-        for (int dz = lo[2]; dz <= hi[2]; ++dz)
-            for (int dy = lo[1]; dy <= hi[1]; ++dy)
-                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-                    const openvdb::Coord n = b.offsetBy(dx, dy, dz);
+        const openvdb::Coord c = it.getCoord();
+        /* per axis: the bricks whose grown box holds the voxel */
+        const openvdb::Coord lo = c.offsetBy(-pad) >> BRICK_LOG2, hi = c.offsetBy(pad) >> BRICK_LOG2;
+        for (int z = lo[2]; z <= hi[2]; ++z)
+            for (int y = lo[1]; y <= hi[1]; ++y)
+                for (int x = lo[0]; x <= hi[0]; ++x) {
+                    const openvdb::Coord n(x, y, z);
                     if (!acc.isValueOn(n) || acc.getValue(n) < v) acc.setValue(n, v);
+                }
+    }
+    return out;
+}
+
+/* Level of detail l of grid (l >= 1): the mean over each block of s = 2^l
+ * voxels per axis, as a grid whose voxel c holds the mean of voxels
+ * s c .. s c + s - 1 (every value a sampler reads, active or not: a leaf's
+ * voxels, a tile's value, the background). Leaves and tiles are aligned to
+ * 8 voxels, so every block lies in one of them (or in the background). */
+FloatGrid::Ptr mean_level(const FloatGrid &grid, int l)
+{
+    const int s = 1 << l, per = 8 >> l;
+    const uint32_t bg = float_bits(grid.background());
+    FloatGrid::Ptr out = FloatGrid::create(grid.background());
+    auto tiles = grid.tree().cbeginValueAll();
+    tiles.setMaxDepth(FloatGrid::TreeType::ValueAllCIter::LEAF_DEPTH - 1);
+    for (; tiles; ++tiles) {
+        if (float_bits(*tiles) == bg) continue;
+        openvdb::CoordBBox box;
+        tiles.getBoundingBox(box);
+        out->tree().fill(openvdb::CoordBBox(box.min() >> l, box.max() >> l), *tiles, tiles.isValueOn());
+    }
+    auto acc = out->getAccessor();
+    const double n = double(s) * s * s;
+    for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
+        const float *v = leaf->buffer().data();
+        const openvdb::Coord o = leaf->origin() >> l;
+        for (int x = 0; x < per; ++x)
+            for (int y = 0; y < per; ++y)
+                for (int z = 0; z < per; ++z) {
+                    double sum = 0.0;
+                    bool on = false;
+                    for (int i = 0; i < s; ++i)
+                        for (int j = 0; j < s; ++j)
+                            for (int k = 0; k < s; ++k) {
+                                const int at = ((x * s + i) << 6) | ((y * s + j) << 3) | (z * s + k);
+                                sum += v[at];
+                                on = on || leaf->isValueOn(openvdb::Index(at));
+                            }
+                    const openvdb::Coord c = o.offsetBy(x, y, z);
+                    if (on) acc.setValue(c, float(sum / n));
+                    else acc.setValueOff(c, float(sum / n));
                 }
     }
     return out;
@@ -673,8 +733,12 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
         impl->velocity = v;
     }
 
-    /* Trilinear weights reach one voxel beyond a centre, nearest half one. */
-    const double pad = settings.interpolation == Interpolation::Trilinear ? 1.0 : 0.5;
+    impl->levels = uint32_t(std::max(0, std::min(int(Impl::MAX_LEVELS), settings.levels)));
+    /* Trilinear weights reach one voxel beyond a centre, nearest half one;
+     * at level l, with s = 2^l, a coarse voxel holding data is read up to
+     * (3 s - 1) / 2 and s - 1/2 voxels away. */
+    const double top = double(1u << impl->levels);
+    const double pad = settings.interpolation == Interpolation::Trilinear ? (3.0 * top - 1.0) / 2.0 : top - 0.5;
     for (int k = 0; k < 3; ++k) {
         impl->lower[k] = INFINITY;
         impl->upper[k] = -INFINITY;
@@ -712,33 +776,61 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
          * by as many whole bricks. */
         const double moved = impl->motion_reach * index_stretch(impl->density.to_index) / (1 << BRICK_LOG2);
         const int radius = moved < 8.0 ? (int)std::ceil(moved) : -1;
-        const auto reach_of = [radius](const FloatGrid &grid) {
-            FloatGrid::Ptr r = voxel_reach(grid);
+        const auto reach_of = [radius](const FloatGrid &grid, uint32_t l) {
+            /* level l reads up to 2^l voxels past the brick */
+            FloatGrid::Ptr r = voxel_reach(grid, 1 << l);
             return radius > 0 ? dilated(*r, radius) : r;
         };
-        if (aligned && radius >= 0 && !(impl->density.grid->background() > 0.0f)) {
-            impl->reach = reach_of(*impl->density.grid);
-            if (impl->emission.grid) {
-                if (!(impl->emission.grid->background() > 0.0f))
-                    impl->emission_reach = reach_of(*impl->emission.grid);
-                else impl->reach.reset();
+        if (aligned && radius >= 0 && !(impl->density.grid->background() > 0.0f) &&
+            !(impl->emission.grid && impl->emission.grid->background() > 0.0f)) {
+            for (uint32_t l = 0; l <= impl->levels; ++l) {
+                Impl::Reach &r = impl->reach[l];
+                r.reach = reach_of(*impl->density.grid, l);
+                if (impl->emission.grid) r.emission_reach = reach_of(*impl->emission.grid, l);
+                r.dense = r.reach_array.build(*r.reach) &&
+                          (!r.emission_reach || r.emission_reach_array.build(*r.emission_reach));
             }
         }
-        if (impl->reach)
-            impl->dense_reach = impl->reach_array.build(*impl->reach) &&
-                                (!impl->emission_reach || impl->emission_reach_array.build(*impl->emission_reach));
+    }
+    /* The levels of detail: every sampled grid's means over 2^l voxels,
+     * read through the finest grid's map scaled by 2^-l (coarse voxel c
+     * centred on fine index 2^l c + (2^l - 1) / 2). */
+    for (uint32_t l = 1; l <= impl->levels; ++l) {
+        const double sl = double(1u << l);
+        openvdb::math::Mat4d to_coarse = openvdb::math::Mat4d::identity();
+        for (int k = 0; k < 3; ++k) {
+            to_coarse(k, k) = 1.0 / sl;
+            to_coarse(3, k) = -(sl - 1.0) / (2.0 * sl);
+        }
+        for (int k = 0; k < 3; ++k) {
+            const SampledGrid &fine = impl->grid_at(k, 0);
+            SampledGrid &g = impl->level[l - 1][k];
+            if (!fine.grid) continue;
+            /* a grid named by two parameters is filtered once */
+            int same = -1;
+            for (int j = 0; j < k; ++j)
+                if (impl->grid_at(j, 0).grid == fine.grid) same = j;
+            g.grid = same >= 0 ? impl->level[l - 1][same].grid : FloatGrid::ConstPtr(mean_level(*fine.grid, int(l)));
+            g.name = fine.name + " (level " + std::to_string(l) + ")";
+            g.map = fine.map;
+            g.to_index = fine.to_index * to_coarse;
+        }
     }
     /* The brick pools, within the memory the settings allow, the density
      * grid's first: a grid whose pool does not fit is read through its tree. */
     uint64_t budget = uint64_t(std::max(0.0, (double)settings.brick_pool_mb) * 1048576.0);
-    for (SampledGrid *g : {&impl->density, &impl->emission, &impl->temperature}) {
+    std::vector<SampledGrid *> pooled = {&impl->density, &impl->emission, &impl->temperature};
+    for (uint32_t l = 1; l <= impl->levels; ++l)
+        for (int k = 0; k < 3; ++k) pooled.push_back(&impl->level[l - 1][k]);
+    for (SampledGrid *g : pooled) {
         if (!g->grid || budget == 0) continue;
         std::ostringstream msg;
         msg << label << ": grid '" << g->name << "'";
         if (g->pool.build(*g->grid, budget)) {
             budget -= std::min(budget, g->pool.bytes());
             msg << ": brick pool of " << g->pool.blocks() << " blocks, " << g->pool.bytes() / 1048576.0
-                << " MB (the tree holds " << g->grid->memUsage() / 1048576.0 << " MB)";
+                << " MB (the tree holds " << openvdb::tools::memUsage(g->grid->tree(), /*threaded=*/false) / 1048576.0
+                << " MB)";
             if (host && host->log) host->log(host, DC_LOG_DEBUG, msg.str().c_str());
         } else {
             msg << " is read through its tree: its brick pool does not fit in the " << budget / 1048576.0
@@ -761,7 +853,7 @@ void Volume::bounds(float lower[3], float upper[3]) const
     std::copy(impl_->upper, impl_->upper + 3, upper);
 }
 
-uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float t1) const
+uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float t1, uint32_t lod) const
 {
     (void)org;
     const double len = (double)t1 - (double)t0;
@@ -772,6 +864,9 @@ uint32_t Volume::samples(const float org[3], const float dir[3], float t0, float
         /* the interval's extent in index units: voxels crossed, any transform */
         voxels = std::max(voxels, s->map->applyInverseJacobian(span).length());
     }
+    /* a level's voxels are 2^l of the finest grid's */
+    const uint32_t l = impl_->level_of(lod);
+    if (l > 0) voxels /= double(1u << l);
     /* the tolerance keeps float noise from adding a step to an exact count */
     const double n = std::ceil(voxels * impl_->settings.step_scale - 1e-4);
     if (!(n >= 1.0)) return 1; /* also NaN */
@@ -880,27 +975,28 @@ int walk_spans(Bricks &reach, Bricks *emission, const Vec3d &a, const Vec3d &b, 
 } // namespace
 
 int Volume::spans(const float org[3], const float dir[3], float t0, float t1, dc_span *out,
-                  uint32_t capacity) const
+                  uint32_t capacity, uint32_t lod) const
 {
     if (impl_->empty) return 0; /* a volume scaled to nothing costs nothing */
-    if (!impl_->reach || capacity < 2) return -1;
+    const Impl::Reach &r = impl_->reach[impl_->level_of(lod)];
+    if (!r.reach || capacity < 2) return -1;
     const openvdb::math::Transform &xf = impl_->density.grid->transform();
     const Vec3d o(org[0], org[1], org[2]), d(dir[0], dir[1], dir[2]);
     const Vec3d a = xf.worldToIndex(o + d * (double)t0), b = xf.worldToIndex(o + d * (double)t1);
     const double scale = impl_->settings.density_scale;
     int n;
-    if (impl_->dense_reach) {
-        ArrayBricks reach(impl_->reach_array), emission(impl_->emission_reach_array);
-        n = walk_spans(reach, impl_->emission_reach ? &emission : nullptr, a, b, t0, t1, scale, out, capacity);
+    if (r.dense) {
+        ArrayBricks reach(r.reach_array), emission(r.emission_reach_array);
+        n = walk_spans(reach, r.emission_reach ? &emission : nullptr, a, b, t0, t1, scale, out, capacity);
     } else {
         /* on the stack, as the arrays: no allocation per ray */
-        TreeBricks reach(*impl_->reach), emission(impl_->emission_reach ? *impl_->emission_reach : *impl_->reach);
-        n = walk_spans(reach, impl_->emission_reach ? &emission : nullptr, a, b, t0, t1, scale, out, capacity);
+        TreeBricks reach(*r.reach), emission(r.emission_reach ? *r.emission_reach : *r.reach);
+        n = walk_spans(reach, r.emission_reach ? &emission : nullptr, a, b, t0, t1, scale, out, capacity);
     }
     for (int k = 0; k < n; ++k) {
         if (k == 0) out[k].t0 = std::max(out[k].t0, t0);
         out[k].t1 = std::min(out[k].t1, t1);
-        out[k].samples = samples(org, dir, out[k].t0, out[k].t1);
+        out[k].samples = samples(org, dir, out[k].t0, out[k].t1, lod);
         /* rounding of eval's d * density_scale, never above the global bound */
         out[k].majorant = std::min(out[k].majorant * (1.0f + 1e-5f), impl_->max_sigma_t);
     }
@@ -937,15 +1033,16 @@ void sample_grid(const SampledGrid &g, uint32_t n, const float *px, const float 
 }
 
 template <bool Nearest>
-void Volume::Impl::eval_points(const dc_eval_args &args, uint32_t first, uint32_t count, const float *px,
-                               const float *py, const float *pz) const
+void Volume::Impl::eval_points(const dc_eval_args &args, uint32_t l, uint32_t first, uint32_t count,
+                               const float *px, const float *py, const float *pz) const
 {
     const Settings &s = settings;
+    const SampledGrid &dg = grid_at(0, l), &eg = grid_at(1, l), &tg = grid_at(2, l);
     float v[EVAL_CHUNK];
     for (uint32_t at = 0; at < count; at += EVAL_CHUNK) {
         const uint32_t n = std::min(EVAL_CHUNK, count - at), o = first + at;
-        if (density.grid) {
-            sample_grid<Nearest>(density, n, px + at, py + at, pz + at, v);
+        if (dg.grid) {
+            sample_grid<Nearest>(dg, n, px + at, py + at, pz + at, v);
             for (uint32_t i = 0; i < n; ++i) v[i] = v[i] > 0.0f ? v[i] * s.density_scale : 0.0f; /* NaN reads as 0 */
             for (int c = 0; c < 3; ++c) {
                 float *ss = args.out.sigma_s[c] + o, *sa = args.out.sigma_a[c] + o;
@@ -957,18 +1054,18 @@ void Volume::Impl::eval_points(const dc_eval_args &args, uint32_t first, uint32_
             }
         }
         for (uint32_t i = 0; i < n; ++i) args.out.g[o + i] = s.g;
-        if (!emission.grid) continue;
+        if (!eg.grid) continue;
 
-        sample_grid<Nearest>(emission, n, px + at, py + at, pz + at, v);
+        sample_grid<Nearest>(eg, n, px + at, py + at, pz + at, v);
         for (uint32_t i = 0; i < n; ++i) v[i] = v[i] > 0.0f ? v[i] * s.emission_scale : 0.0f;
         for (int c = 0; c < 3; ++c) {
             float *le = args.out.emission[c] + o;
             const float e = s.emission_color[c];
             for (uint32_t i = 0; i < n; ++i) le[i] = v[i] * e;
         }
-        if (!temperature.grid) continue;
+        if (!tg.grid) continue;
 
-        sample_grid<Nearest>(temperature, n, px + at, py + at, pz + at, v);
+        sample_grid<Nearest>(tg, n, px + at, py + at, pz + at, v);
         for (uint32_t i = 0; i < n; ++i) {
             float *rgb_out[3] = {&args.out.emission[0][o + i], &args.out.emission[1][o + i],
                                  &args.out.emission[2][o + i]};
@@ -981,10 +1078,10 @@ void Volume::Impl::eval_points(const dc_eval_args &args, uint32_t first, uint32_
     }
 }
 
-template <bool Nearest> void Volume::Impl::eval_with(const dc_eval_args &args) const
+template <bool Nearest> void Volume::Impl::eval_with(const dc_eval_args &args, uint32_t l) const
 {
     if (!velocity) {
-        eval_points<Nearest>(args, 0, args.count, args.px, args.py, args.pz);
+        eval_points<Nearest>(args, l, 0, args.count, args.px, args.py, args.pz);
         return;
     }
     /* Velocity blur: every grid is read at the point moved back along the
@@ -1007,16 +1104,19 @@ template <bool Nearest> void Volume::Impl::eval_with(const dc_eval_args &args) c
             y[i] = (float)(p[1] - back * v[1]);
             z[i] = (float)(p[2] - back * v[2]);
         }
-        eval_points<Nearest>(args, first, n, x, y, z);
+        eval_points<Nearest>(args, l, first, n, x, y, z);
     }
 }
 
-void Volume::eval(const dc_eval_args &args) const
+void Volume::eval(const dc_eval_args &args, uint32_t lod) const
 {
+    const uint32_t l = impl_->level_of(lod);
     if (impl_->settings.interpolation == Interpolation::Trilinear)
-        impl_->eval_with<false>(args);
+        impl_->eval_with<false>(args, l);
     else
-        impl_->eval_with<true>(args);
+        impl_->eval_with<true>(args, l);
 }
+
+uint32_t Volume::levels() const { return impl_->levels; }
 
 } // namespace dcvdb

@@ -53,6 +53,10 @@ struct Settings {
     /* Memory (MB) the grids' brick pools may take (vdb_pool.h); a grid
      * whose pool does not fit, and every grid at 0, is read through its tree. */
     float brick_pool_mb = 1024.0f;
+    /* Levels of detail the host may ask for (dc_eval_args.lod): 0 none,
+     * 1 a 2x level, 2 also a 4x one; each the mean of the finer grid over
+     * 2^l voxels per axis, stepped at its own voxel size. */
+    int levels = 0;
 };
 
 /* Call once before anything else (dc_plugin_entry does). Idempotent. */
@@ -76,8 +80,9 @@ public:
     void bounds(float lower[3], float upper[3]) const;
 
     /* Steps needed over [t0, t1] of org + t * dir (object space): the
-     * interval's length in voxels times step_scale, at least 1. */
-    uint32_t samples(const float org[3], const float dir[3], float t0, float t1) const;
+     * interval's length in voxels (of level lod) times step_scale, at
+     * least 1. */
+    uint32_t samples(const float org[3], const float dir[3], float t0, float t1, uint32_t lod = 0) const;
 
     /* Upper bound of sigma_t over [t0, t1] of org + t * dir: the max of the
      * density bricks (8^3 voxels) the interval crosses and their neighbours,
@@ -90,13 +95,19 @@ public:
      * velocity blur those of the bricks as far away as a lookup point
      * moves within the shutter) holds density or emission,
      * each with its own sample count and majorant; at most capacity (the
-     * last grows to hold the rest). Returns how many, or -1 when it cannot
+     * last grows to hold the rest). At level lod the reach is the level's:
+     * the voxels within 2^lod of the brick. Returns how many, or -1 when it cannot
      * tell (a very long walk, grids in other spaces, a positive background):
      * then the whole interval is stepped. */
-    int spans(const float org[3], const float dir[3], float t0, float t1, dc_span *out, uint32_t capacity) const;
+    int spans(const float org[3], const float dir[3], float t0, float t1, dc_span *out, uint32_t capacity,
+              uint32_t lod = 0) const;
 
-    /* Fill the closure of every point of the batch. */
-    void eval(const dc_eval_args &args) const;
+    /* Fill the closure of every point of the batch, read at level lod (the
+     * coarsest there is past it). */
+    void eval(const dc_eval_args &args, uint32_t lod = 0) const;
+
+    /* The levels of detail built (Settings::levels, at most 2). */
+    uint32_t levels() const;
 
     /* For messages: "vdb: volume 'NAME'". */
     const std::string &label() const;

@@ -149,6 +149,7 @@ int tracer_init(tracer *tr, const scene *sc, char *err, size_t err_size)
     tr->path.split = (uint32_t)in->indirect_samples;
     tr->path.roulette_depth = (uint32_t)in->roulette_depth;
     tr->path.free_flight_depth = (uint32_t)in->free_flight_depth;
+    memcpy(tr->path.lod_bounce, in->lod_bounce, sizeof tr->path.lod_bounce);
     tr->path.intersect = intersect_surface;
     tr->path.shade = shade_hit;
     tr->path.surface_user = tr;
@@ -202,8 +203,17 @@ static dc_status radiance(tracer *tr, vec3 org, vec3 dir, float tmin, uint64_t s
         /* A mirror ray of a path that has bounced already goes on with the
          * bounces it has left, at the indirect settings. */
         dc_path_options path = tr->path;
+        dc_estimate_options indirect_here;
         if (bounce > 0) {
-            path.primary = &tr->indirect;
+            /* the mirror ray is at depth `bounce`: its level, and its
+             * bounces' levels counted from there */
+            indirect_here = tr->indirect;
+            indirect_here.lod = in->lod_bounce[(bounce < DC_PATH_LOD_BOUNCES ? bounce : DC_PATH_LOD_BOUNCES) - 1];
+            for (int k = 0; k < DC_PATH_LOD_BOUNCES; ++k) {
+                const int b = bounce + k + 1, at = (b < DC_PATH_LOD_BOUNCES ? b : DC_PATH_LOD_BOUNCES) - 1;
+                path.lod_bounce[k] = in->lod_bounce[at];
+            }
+            path.primary = &indirect_here;
             path.max_bounces = bounce < in->max_bounces ? (uint32_t)(in->max_bounces - bounce) : 0u;
             path.split = 1;
             path.roulette_depth = (uint32_t)(in->roulette_depth > bounce ? in->roulette_depth - bounce : 1);

@@ -76,6 +76,10 @@ typedef struct integrator {
     int max_mirror_depth;     /* mirror reflections followed per path */
     dc_distance_sampling distance_sampling; /* decoupled: sigma_s T, or with equiangular MIS */
     int light_mis;            /* light and phase sampling combined by MIS (area lights) */
+    /* Levels of detail of the rays continuing a path at bounce b (1 the
+     * first) and their shadow rays: lod_bounce[min(b, 8) - 1]
+     * (dc_path_options.lod_bounce); all 0 by default. */
+    uint32_t lod_bounce[DC_PATH_LOD_BOUNCES];
 } integrator;
 
 /*==== Scene ===============================================================*/

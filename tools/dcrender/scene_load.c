@@ -188,13 +188,34 @@ int scene_set_crop(scene *sc, const int crop[4], char *err, size_t err_size)
 
 /*==== Integrator ==========================================================*/
 
+/* integrator.lod_bounce: 1 to DC_PATH_LOD_BOUNCES levels of detail in
+ * [0, DC_LOD_MAX] for bounces 1, 2, ...; the last one holds for the
+ * bounces past the list. Absent: all 0. */
+static int load_lod_bounce(const json_reader *r, const json_t *j, uint32_t out[DC_PATH_LOD_BOUNCES])
+{
+    const json_t *a = json_object_get(j, "lod_bounce");
+    if (!a) return 0;
+    const size_t n = json_is_array(a) ? json_array_size(a) : 0;
+    if (n < 1 || n > DC_PATH_LOD_BOUNCES)
+        return jr_fail(r, "integrator.lod_bounce", "expected an array of 1 to %d integers, got %s of %zu",
+                       DC_PATH_LOD_BOUNCES, jr_type_name(a), n);
+    for (size_t k = 0; k < DC_PATH_LOD_BOUNCES; ++k) {
+        const json_t *v = json_array_get(a, k < n ? k : n - 1);
+        if (!json_is_integer(v) || json_integer_value(v) < 0 || json_integer_value(v) > DC_LOD_MAX)
+            return jr_fail(r, "integrator.lod_bounce", "element %zu: expected an integer in [0, %d], got %s",
+                           k < n ? k : n - 1, DC_LOD_MAX, jr_type_name(v));
+        out[k] = (uint32_t)json_integer_value(v);
+    }
+    return 0;
+}
+
 static int load_integrator(loader *ld, const json_t *j)
 {
     static const char *const keys[] = {"estimator", "step_rate", "shadow_step_rate",
                                        "indirect_step_rate", "light_samples", "jitter",
                                        "max_bounces", "max_mirror_depth", "distance_sampling",
                                        "light_mis", "roulette_depth", "free_flight_depth", "indirect_samples",
-                                       "sampler", NULL};
+                                       "sampler", "lod_bounce", NULL};
     /* Index = dc_estimator / dc_jitter value. */
     static const char *const estimators[] = {"decoupled", "brute_force", "reference", NULL};
     static const char *const jitters[] = {"per_step", "per_ray", "midpoint", NULL};
@@ -234,7 +255,8 @@ static int load_integrator(loader *ld, const json_t *j)
                    &in->max_mirror_depth) ||
             jr_enum(r, j, "distance_sampling", "integrator", JR_OPTIONAL, distances, &distance) ||
             jr_bool(r, j, "light_mis", "integrator", JR_OPTIONAL, &in->light_mis) ||
-            jr_enum(r, j, "sampler", "integrator", JR_OPTIONAL, samplers, &sampler))
+            jr_enum(r, j, "sampler", "integrator", JR_OPTIONAL, samplers, &sampler) ||
+            load_lod_bounce(r, j, in->lod_bounce))
             return -1;
     } else {
         in->shadow_step_rate = in->step_rate;
