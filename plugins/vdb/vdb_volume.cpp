@@ -822,7 +822,8 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
     std::vector<SampledGrid *> pooled = {&impl->density, &impl->emission, &impl->temperature};
     for (uint32_t l = 1; l <= impl->levels; ++l)
         for (int k = 0; k < 3; ++k) pooled.push_back(&impl->level[l - 1][k]);
-    for (SampledGrid *g : pooled) {
+    for (size_t i = 0; i < pooled.size(); ++i) {
+        SampledGrid *g = pooled[i];
         if (!g->grid || budget == 0) continue;
         std::ostringstream msg;
         msg << label << ": grid '" << g->name << "'";
@@ -832,6 +833,9 @@ std::unique_ptr<Volume> Volume::open(const Settings &settings, const dc_host *ho
                 << " MB (the tree holds " << openvdb::tools::memUsage(g->grid->tree(), /*threaded=*/false) / 1048576.0
                 << " MB)";
             if (host && host->log) host->log(host, DC_LOG_DEBUG, msg.str().c_str());
+            /* A level's tree is read only where its pool is missing (the
+             * finest grids' are the spans' and majorants' too). */
+            if (i >= 3) g->grid = FloatGrid::create(g->grid->background());
         } else {
             msg << " is read through its tree: its brick pool does not fit in the " << budget / 1048576.0
                 << " MB of brick_pool_mb left";
