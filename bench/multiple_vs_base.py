@@ -60,6 +60,13 @@ BASE = {"samples": 16, "integrator": {"max_bounces": 16}}
 SINGLE = {"samples": 16, "integrator": {"max_bounces": 0}}
 CURRENT = [{"samples": 16 // k, "integrator": {"max_bounces": 64, "indirect_samples": k}}
            for k in (1, 4, 8)]
+# Coarser data for deep vertices (vdb.so's levels, integrator.lod_bounce):
+# opt-in, so reported beside the others and not counted in the figure
+# (their bias against the same render at level 0 is in ms_lod_mean_ratio).
+LOD = [{"samples": 2, "integrator": {"max_bounces": 64, "indirect_samples": 8, "lod_bounce": table},
+        "volume": {"levels": 2}, "name": name}
+       for name, table in (("level 1 from bounce 2", [0, 1]), ("level 1 from 2, 2 from 4", [0, 1, 1, 2]),
+                           ("level 2 from bounce 2", [0, 2]))]
 
 
 def write_scene(path, data_dir, config):
@@ -68,6 +75,7 @@ def write_scene(path, data_dir, config):
         os.path.abspath(data_dir), "vdb", "wdas_cloud_sixteenth.vdb")
     scene["film"]["samples"] = config["samples"]
     scene["integrator"].update(config["integrator"])
+    scene["volumes"][0]["params"].update(config.get("volume", {}))
     with open(path, "w") as f:
         json.dump(scene, f, indent=1)
 
@@ -114,6 +122,7 @@ def main():
     p.add_argument("--data", required=True)
     p.add_argument("--exr-to-npy", required=True)
     p.add_argument("--out", required=True)
+    p.add_argument("--no-lod", action="store_true", help="skip the levels-of-detail rows")
     args = p.parse_args()
     os.makedirs(args.out, exist_ok=True)
     base = measure("base", BASE, args.base_dcrender, args.base_plugins, args)
@@ -127,6 +136,15 @@ def main():
               "%.0f ms CPU to %.0f%%" % (name, m["cpu_s"], m["mean"], m["relative_noise"], m["ms_to_3pct"],
                                         100 * LEVEL))
     cur = min((m for _, m in rows[1:]), key=lambda m: m["ms_to_3pct"])
+    lod_rows = []
+    if not args.no_lod:
+        for i, config in enumerate(LOD):
+            lod_rows.append((config["name"], measure("dcrender_lod_%d" % i, config, args.dcrender, args.plugins, args)))
+        for name, m in lod_rows:
+            print("multiple scattering, 2 x 8, %-25s %6.2f s CPU per render, mean %.5f (%+.2f%% against 2 x 8 at "
+                  "level 0), relative noise %.4f: %.0f ms CPU to %.0f%%"
+                  % (name, m["cpu_s"], m["mean"], 100 * (m["mean"] / rows[3][1]["mean"] - 1), m["relative_noise"],
+                     m["ms_to_3pct"], 100 * LEVEL))
     speedup = base["ms_to_3pct"] / cur["ms_to_3pct"]
     ratio = cur["mean"] / base["mean"]
     single_base = measure("single_base", SINGLE, args.base_dcrender, args.base_plugins, args)
@@ -139,6 +157,10 @@ def main():
                "ms_speedup_vs_base": speedup, "ms_mean_ratio": ratio,
                "ss_speedup_vs_base": single_base["ms_to_3pct"] / single_cur["ms_to_3pct"],
                "ss_mean_ratio": single_cur["mean"] / single_base["mean"]}
+    if lod_rows:
+        best = min(lod_rows, key=lambda r: r[1]["ms_to_3pct"])[1]
+        figures["ms_lod_speedup_vs_base"] = base["ms_to_3pct"] / best["ms_to_3pct"]
+        figures["ms_lod_mean_ratio"] = best["mean"] / rows[3][1]["mean"]
     with open(os.path.join(args.out, "base.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["metric", "value"])
