@@ -29,7 +29,8 @@ static void usage(FILE *out)
             "  --python-path DIR  the folder of the decoupled package (python/), for the batch section\n"
             "  --batch-script FILE  bench/batch_python.py, for the batch section\n"
             "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads,\n"
-            "                   dense_copy,batch,shadow\n"
+            "                   dense_copy,batch,shadow,depth (depth: regime (c) per depth\n"
+            "                   choice, not in the default run)\n"
             "  --regimes IDS    equal-error regimes to run (default abcde)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
             "  --guide-points K light-guide points of the guided decoupled sweep (default 16;\n"
@@ -39,7 +40,8 @@ static void usage(FILE *out)
             "                   brute_force,tracking (default all but decoupled_mis, which\n"
             "                   runs only when named and where a regime has a sphere light;\n"
             "                   speed-ups need brute_force, the equiangular ratio decoupled\n"
-            "                   and decoupled_equiangular)\n"
+            "                   and decoupled_equiangular); the dense_copy section runs\n"
+            "                   the decoupled and brute_force renders named here\n"
             "  --guide-rate R   step rate of the guide's shadow rays relative to the shadow\n"
             "                   step rate, (0, 1] (default 0.25)\n"
             "  --no-shadow-urm  equal error: do not sweep plain decoupled and brute force once\n"
@@ -123,8 +125,8 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    static const char *const known[] = {"scaling", "error",      "overhead", "batching",
-                                        "threads", "dense_copy", "batch",    "shadow"};
+    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads",
+                                        "dense_copy", "batch", "shadow", "depth"};
     if (sections) {
         char copy[256];
         snprintf(copy, sizeof copy, "%s", sections);
@@ -158,6 +160,7 @@ int main(int argc, char **argv)
     if (wants(sections, "dense_copy")) bad |= section_dense_copy(&opt, &res);
     if (wants(sections, "batch")) bad |= section_batch(&opt, &res);
     if (wants(sections, "shadow")) bad |= section_shadow(&opt, &res);
+    if (sections && wants(sections, "depth")) bad |= section_depth(&opt, &res);
     results_close(&res);
     fprintf(stderr, "dcbench: %.0f s; results in %s\n", clock_wall() - t0, csv);
     if (bad) fprintf(stderr, "dcbench: some sections failed (see above)\n");

@@ -40,6 +40,9 @@ typedef struct render_settings {
                                                      marched at shadow_factor (default), ratio
                                                      tracking or unbiased ray marching (its comb
                                                      size scaled by shadow_factor) */
+    uint32_t free_flight_depth; /* from this bounce on, continuing rays by free flight (0: never) */
+    uint32_t lod_bounce[DC_PATH_LOD_BOUNCES]; /* levels of detail of the continuing rays by bounce
+                                                 (dc_path_options.lod_bounce); all 0: none */
 } render_settings;
 
 /*! render_settings_init() : decoupled, rate 1 (shadow rays too), L 1, per-step jitter,

@@ -30,5 +30,6 @@ int section_threads(const bench_options *opt, results *res);
 int section_dense_copy(const bench_options *opt, results *res);
 int section_batch(const bench_options *opt, results *res);
 int section_shadow(const bench_options *opt, results *res);
+int section_depth(const bench_options *opt, results *res);
 
 #endif

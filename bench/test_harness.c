@@ -300,7 +300,7 @@ static void test_renderer_variants_agree(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.6f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.6f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     const float sphere[3] = {0.0f, 1.6f, 0.2f}, Ls[3] = {3, 3, 3};
     const float point[3] = {0.5f, -0.4f, 0.1f}, Ip[3] = {0.2f, 0.2f, 0.2f};
@@ -417,7 +417,7 @@ static void test_dense_step_counts(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     dc_segments *seg;
     assert_int_equal(dc_segments_create(sc.ctx, &seg), DC_OK);
@@ -459,7 +459,7 @@ static void test_shadow_factor(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_DENSE, 25, 0.2f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_DENSE, 25, 0.2f, 0.8f, 0.0f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     const float point[3] = {0.0f, 3.0f, 0.0f}, I[3] = {1, 1, 1};
     light_set_add_point(&sc.lights, point, I);
@@ -549,7 +549,7 @@ static void test_timed_shader_and_allocator(void **state)
     dc_allocator alloc;
     counting_allocator_init(&counts, &alloc);
     scene plain, timed;
-    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, &alloc, 0, 0.0f};
+    scene_options so = {MEDIUM_DENSE, 25, 1.0f, 0.8f, 0.0f, 0, &alloc, 0, 0.0f, 0};
     assert_int_equal(scene_create(&plain, &no_paths, &so), DC_OK);
     assert_true(counting_allocator_allocs(&counts) > 0);
     so.timed = 1;
@@ -581,7 +581,7 @@ static void test_timed_shader_forwards_spans(void **state)
 {
     (void)state;
     scene plain, timed;
-    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.3f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.0f, 0.8f, 0.3f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&plain, &no_paths, &so), DC_OK);
     so.timed = 1;
     assert_int_equal(scene_create(&timed, &no_paths, &so), DC_OK);
@@ -671,7 +671,7 @@ static void test_dense_copy_linear_field(void **state)
     }
     const float dir[3] = {1, 0, 0};
     dc_eval_args a = {DC_ABI_HEADER(dc_eval_args), si.instance, N, px, py, pz, t, dir, 0.0f,
-                      {{out[0], out[1], out[2]}, {out[3], out[4], out[5]}, {out[6], out[7], out[8]}, out[9]}};
+                      {{out[0], out[1], out[2]}, {out[3], out[4], out[5]}, {out[6], out[7], out[8]}, out[9]}, 0};
     copy.desc.eval(&a);
     for (int i = 0; i < N; ++i) {
         const float st = ramp_sigma_t(px[i], py[i], pz[i]);

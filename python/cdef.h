@@ -109,6 +109,7 @@ typedef struct dc_interval_args {
     const float *org;
     const float *dir;
     float t0, t1;
+    uint32_t lod;
 } dc_interval_args;
 
 typedef enum dc_phase_type {
@@ -154,6 +155,7 @@ typedef struct dc_spans_args {
     uint32_t capacity;
     uint32_t *count;
     dc_span *spans;
+    uint32_t lod;
 } dc_spans_args;
 
 typedef struct dc_closure_soa {
@@ -173,6 +175,7 @@ typedef struct dc_eval_args {
     const float *dir;
     float time;
     dc_closure_soa out;
+    uint32_t lod;
 } dc_eval_args;
 
 typedef struct dc_shader_desc {
@@ -330,6 +333,7 @@ typedef struct dc_march_options {
     uint32_t max_steps;
     dc_ray_type ray_type;
     dc_transmittance_method transmittance;
+    uint32_t lod;
 } dc_march_options;
 
 void dc_march_options_init_size(dc_march_options *opt, size_t size);
@@ -545,6 +549,7 @@ typedef struct dc_estimate_options {
     void *sampler_user;
     dc_transmittance_method shadow_transmittance;
     const dc_lights *lights;
+    uint32_t lod;
 } dc_estimate_options;
 
 void dc_estimate_options_init_size(dc_estimate_options *opt, size_t size);
@@ -610,6 +615,7 @@ typedef struct dc_path_options {
     dc_intersect_fn intersect;
     dc_shade_fn shade;
     void *surface_user;
+    uint32_t lod_bounce[8];
 } dc_path_options;
 
 void dc_path_options_init_size(dc_path_options *opt, size_t size);

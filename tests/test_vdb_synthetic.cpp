@@ -304,6 +304,30 @@ int setup(void **)
         std::fclose(out);
     }
 
+    /* For the brick pool: a background of 0.25, scattered voxels, a tile
+     * of another value and one of the background's, a negative tile, and
+     * voxels on the faces of their bricks. */
+    {
+        openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.25f);
+        g->setTransform(openvdb::math::Transform::createLinearTransform(0.75));
+        g->setName("density");
+        uint32_t h = 9u;
+        auto next = [&h]() {
+            h = h * 1664525u + 1013904223u;
+            return (h >> 8) * (1.0 / 16777216.0);
+        };
+        auto acc = g->getAccessor();
+        for (int n = 0; n < 3000; ++n)
+            acc.setValue(openvdb::Coord((int)(next() * 80) - 40, (int)(next() * 80) - 40, (int)(next() * 80) - 40),
+                         (float)(3.0 * next() - 0.5));
+        for (int n = 0; n < 64; ++n) /* on brick faces: x = 8k - 1 and 8k */
+            acc.setValue(openvdb::Coord(8 * (n % 5) - (n & 1), (n * 7) % 40 - 20, (n * 13) % 40 - 20), 2.0f);
+        g->tree().addTile(1, openvdb::Coord(48, 0, 0), 1.5f, true);
+        g->tree().addTile(1, openvdb::Coord(56, 0, 0), 0.25f, true);
+        g->tree().addTile(1, openvdb::Coord(48, 8, 0), -1.0f, true);
+        write_grids(path_of("pool_background.vdb"), {g});
+    }
+
     ctx = vdbt_context(plugin_path);
     shader = vdbt_shader(ctx, "vdb");
     return 0;
@@ -437,6 +461,189 @@ void test_matches_openvdb_samplers(void **)
         assert_true(nonzero > (nearest ? 500 : 1500));
         vdbt_close(&inst);
     }
+}
+
+/* The brick pool (plugins/vdb/vdb_pool.h) reads what the tree reader
+ * reads, bit for bit: every file opened with brick_pool_mb 0 (through the
+ * tree) and with the default, at points along random segments through and
+ * past their bounds in batches (as a march hands them over), trilinear and
+ * nearest; and a budget too small for the pool falls back to the tree. */
+void compare_pool_with_tree(const char *file, std::vector<vdbt_param> extra, int *nonzero_out)
+{
+    for (int nearest = 0; nearest < 2; ++nearest) {
+        std::vector<vdbt_param> p = extra;
+        p.push_back({"interpolation", nearest ? "nearest" : "trilinear"});
+        vdbt_instance pool = open_ok(path_of(file), p);
+        if (!std::strstr(vdbt_log(), "brick pool of")) fail_msg("%s: no brick pool: %s", file, vdbt_log());
+        if (!nearest) std::printf("  %s", vdbt_log());
+        std::vector<vdbt_param> q = p, r = p;
+        q.push_back({"brick_pool_mb", "0"});
+        r.push_back({"brick_pool_mb", "0.0001"}); /* 105 bytes: no grid fits */
+        vdbt_instance tree = open_ok(path_of(file), q);
+        assert_null(std::strstr(vdbt_log(), "brick pool"));
+        vdbt_instance small = open_ok(path_of(file), r);
+        if (!std::strstr(vdbt_log(), "is read through its tree: its brick pool does not fit"))
+            fail_msg("%s: a budget too small: %s", file, vdbt_log());
+        if (nearest) std::printf("  %s", vdbt_log());
+        float lo[3], hi[3];
+        vdbt_bounds(&pool, lo, hi);
+        const int n = 32768;
+        std::vector<float> x(n), y(n), z(n), st[3], le[3];
+        for (int k = 0; k < 3; ++k) {
+            st[k].resize(n);
+            le[k].resize(3 * n);
+        }
+        uint32_t h = 17u;
+        auto next = [&h]() {
+            h = h * 1664525u + 1013904223u;
+            return (float)((h >> 8) * (1.0 / 16777216.0));
+        };
+        for (int i = 0; i < n; i += 128) {
+            float a[3], b[3];
+            for (int k = 0; k < 3; ++k) {
+                const float ext = hi[k] - lo[k];
+                a[k] = lo[k] - 0.1f * ext + 1.2f * ext * next();
+                b[k] = lo[k] - 0.1f * ext + 1.2f * ext * next();
+            }
+            for (int j = 0; j < 128; ++j) {
+                const float s = j / 128.0f;
+                x[i + j] = a[0] + s * (b[0] - a[0]);
+                y[i + j] = a[1] + s * (b[1] - a[1]);
+                z[i + j] = a[2] + s * (b[2] - a[2]);
+            }
+        }
+        const vdbt_instance *inst[3] = {&pool, &tree, &small};
+        for (int k = 0; k < 3; ++k) vdbt_eval(inst[k], n, x.data(), y.data(), z.data(), st[k].data(), nullptr, le[k].data());
+        int nonzero = 0;
+        for (int i = 0; i < n; ++i) {
+            for (int k = 1; k < 3; ++k)
+                if (std::memcmp(&st[0][i], &st[k][i], sizeof(float)) != 0 ||
+                    std::memcmp(&le[0][3 * i], &le[k][3 * i], 3 * sizeof(float)) != 0)
+                    fail_msg("%s (%s): point (%.9g, %.9g, %.9g): pool %.9g, %s %.9g", file, nearest ? "nearest" : "trilinear",
+                             x[i], y[i], z[i], st[0][i], k == 1 ? "tree" : "small budget", st[k][i]);
+            nonzero += st[0][i] > 0.0f || le[0][3 * i] > 0.0f;
+        }
+        std::printf("  %s, %s: %d points (%d non-zero): pool, tree and a budget too small agree bit for bit\n", file,
+                    nearest ? "nearest" : "trilinear", n, nonzero);
+        *nonzero_out = nonzero;
+        vdbt_close(&pool);
+        vdbt_close(&tree);
+        vdbt_close(&small);
+    }
+}
+
+void test_brick_pool_equals_tree(void **)
+{
+    int nonzero = 0;
+    compare_pool_with_tree("sparse_random.vdb", {}, &nonzero);
+    assert_true(nonzero > 50);
+    compare_pool_with_tree("sparse_spans.vdb", {{"emission_grid", "glow"}}, &nonzero);
+    assert_true(nonzero > 0);
+    compare_pool_with_tree("pool_background.vdb", {}, &nonzero);
+    assert_true(nonzero > 10000);
+    compare_pool_with_tree("linear_rotated.vdb", {}, &nonzero);
+    assert_true(nonzero > 1000);
+}
+
+/* Levels of detail (`levels`, dc_eval_args.lod): level l is the mean over
+ * 2^l voxels per axis, centred where those voxels are, so trilinear reads
+ * of a linear field reproduce it at every level (where the coarse stencil
+ * lies inside the data); it is stepped at its own voxel size; level 0 of an
+ * instance with levels is the instance without, bit for bit; a lod past the
+ * levels reads the coarsest; an instance without levels ignores the lod;
+ * the bounds grow by what the coarsest level reads past the data. */
+void test_levels_of_detail(void **)
+{
+    const openvdb::math::Transform::Ptr xfs[2] = {openvdb::math::Transform::createLinearTransform(0.5),
+                                                  to_openvdb(rotated_affine())};
+    const char *files[2] = {"linear.vdb", "linear_rotated.vdb"};
+    for (int f = 0; f < 2; ++f) {
+        vdbt_instance inst = open_ok(path_of(files[f]), {{"levels", "2"}});
+        std::printf("  %s", vdbt_log());
+        /* index [1.6, 5.4]^3: inside the coarse voxels that hold only data at both levels */
+        std::vector<openvdb::Vec3d> pts = points_inside(*xfs[f], 1.6, 5.4, 2000);
+        std::vector<float> px, py, pz, st(pts.size());
+        for (auto &p : pts) {
+            px.push_back((float)p.x());
+            py.push_back((float)p.y());
+            pz.push_back((float)p.z());
+        }
+        for (uint32_t lod = 0; lod <= 3; ++lod) {
+            vdbt_set_lod(lod);
+            vdbt_eval(&inst, (uint32_t)pts.size(), px.data(), py.data(), pz.data(), st.data(), nullptr, nullptr);
+            double worst = 0.0;
+            for (size_t i = 0; i < pts.size(); ++i) {
+                const double want = field(openvdb::Vec3d(px[i], py[i], pz[i]));
+                worst = std::max(worst, std::fabs(st[i] - want) / std::max(1.0, std::fabs(want)));
+            }
+            std::printf("  %s, level %u: worst relative error against the linear field %.3g\n", files[f],
+                        (unsigned)lod, worst);
+            assert_true(worst < 16 * FLT_EPSILON);
+        }
+        vdbt_set_lod(0);
+        vdbt_close(&inst);
+    }
+
+    /* Level 0 with levels built, and any lod without them, read the finest
+     * grid bit for bit; lod 3 and up read level 2; a coarse level differs. */
+    vdbt_instance none = open_ok(path_of("sparse_random.vdb")), two = open_ok(path_of("sparse_random.vdb"), {{"levels", "2"}});
+    auto xf = openvdb::math::Transform::createLinearTransform(1.0);
+    std::vector<openvdb::Vec3d> pts = points_inside(*xf, -34.0, 34.0, 20000);
+    std::vector<float> px, py, pz;
+    for (auto &p : pts) {
+        px.push_back((float)p.x());
+        py.push_back((float)p.y());
+        pz.push_back((float)p.z());
+    }
+    const uint32_t n = (uint32_t)pts.size();
+    std::vector<float> fine(n), a(n), b(n), c(n);
+    vdbt_eval(&none, n, px.data(), py.data(), pz.data(), fine.data(), nullptr, nullptr);
+    vdbt_eval(&two, n, px.data(), py.data(), pz.data(), a.data(), nullptr, nullptr);
+    assert_memory_equal(fine.data(), a.data(), n * sizeof(float));
+    vdbt_set_lod(2);
+    vdbt_eval(&none, n, px.data(), py.data(), pz.data(), a.data(), nullptr, nullptr);
+    assert_memory_equal(fine.data(), a.data(), n * sizeof(float));
+    vdbt_eval(&two, n, px.data(), py.data(), pz.data(), b.data(), nullptr, nullptr);
+    vdbt_set_lod(7);
+    vdbt_eval(&two, n, px.data(), py.data(), pz.data(), c.data(), nullptr, nullptr);
+    assert_memory_equal(b.data(), c.data(), n * sizeof(float));
+    int differ = 0;
+    double sum_fine = 0.0, sum_coarse = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        differ += b[i] != fine[i];
+        sum_fine += fine[i];
+        sum_coarse += b[i];
+    }
+    std::printf("  sparse_random.vdb: level 2 differs from level 0 at %d of %u points; mean %.5g against %.5g\n",
+                differ, (unsigned)n, sum_coarse / n, sum_fine / n);
+    assert_true(differ > (int)n / 20);
+    /* the mean filter keeps the mass: the means over the points agree to their noise */
+    assert_true(std::fabs(sum_coarse - sum_fine) < 0.15 * sum_fine);
+    vdbt_set_lod(0);
+    vdbt_close(&none);
+    vdbt_close(&two);
+
+    /* Steps: 8 world units along x of 0.5 voxels are 16 voxels, 8 at level 1,
+     * 4 at level 2 (and 4 past it); 16 at any lod without levels. */
+    vdbt_instance coarse = open_ok(path_of("coarse.vdb"), {{"levels", "2"}}), plain = open_ok(path_of("coarse.vdb"));
+    const float org[3] = {0, 0, 0}, x[3] = {1, 0, 0};
+    const uint32_t want[4] = {16, 8, 4, 4};
+    for (uint32_t lod = 0; lod <= 3; ++lod) {
+        vdbt_set_lod(lod);
+        assert_int_equal(vdbt_samples(&coarse, org, x, 0.0f, 8.0f), want[lod]);
+        assert_int_equal(vdbt_samples(&plain, org, x, 0.0f, 8.0f), 16);
+    }
+    vdbt_set_lod(0);
+    /* Bounds: padded by 1 voxel without levels, by (3 * 4 - 1) / 2 = 5.5 with two. */
+    float lo0[3], hi0[3], lo2[3], hi2[3];
+    vdbt_bounds(&plain, lo0, hi0);
+    vdbt_bounds(&coarse, lo2, hi2);
+    for (int k = 0; k < 3; ++k) {
+        assert_float_equal(lo0[k] - lo2[k], 4.5f * 0.5f, 1e-4);
+        assert_float_equal(hi2[k] - hi0[k], 4.5f * 0.5f, 1e-4);
+    }
+    vdbt_close(&coarse);
+    vdbt_close(&plain);
 }
 
 /* A double grid is read and sampled like a float one. */
@@ -644,9 +851,12 @@ const uint32_t SPAN_ROOM = 64;
  * the interval, and their samples() are the shader's count over them. */
 void test_spans_cover_what_is_there(void **)
 {
-    for (int pass = 0; pass < 3; ++pass) {
+    for (int run = 0; run < 9; ++run) {
         /* trilinear, nearest, and trilinear under velocity blur (the glow
-         * and the tiles moving up to 21 units, several bricks, each way) */
+         * and the tiles moving up to 21 units, several bricks, each way),
+         * each at levels of detail 0, 1 and 2 (`levels` 2 for the last two) */
+        const int pass = run / 3;
+        const uint32_t lod = (uint32_t)(run % 3);
         const bool nearest = pass == 1, moving = pass == 2;
         std::vector<vdbt_param> params = {{"density_scale", "1.5"},
                                           {"emission_grid", "glow"},
@@ -655,6 +865,8 @@ void test_spans_cover_what_is_there(void **)
             params.push_back({"velocity_grid", "vel"});
             params.push_back({"velocity_scale", "12"});
         }
+        if (lod > 0) params.push_back({"levels", "2"});
+        vdbt_set_lod(lod);
         vdbt_instance inst = open_ok(path_of("sparse_spans.vdb"), params);
         float lo[3], hi[3];
         vdbt_bounds(&inst, lo, hi);
@@ -712,14 +924,15 @@ void test_spans_cover_what_is_there(void **)
                     fail_msg("ray %d: sample %g above its span's majorant %g", r, st[i], spans[k].majorant);
             }
         }
-        std::printf("  %s: %ld non-zero samples (%ld glowing only), all inside spans covering %.1f%% of the "
-                    "intervals\n",
-                    moving ? "moving" : nearest ? "nearest" : "trilinear", nonzero, glowing,
+        std::printf("  %s, level %u: %ld non-zero samples (%ld glowing only), all inside spans covering %.1f%% of "
+                    "the intervals\n",
+                    moving ? "moving" : nearest ? "nearest" : "trilinear", (unsigned)lod, nonzero, glowing,
                     100.0 * covered / total);
         assert_true(nonzero > 1000 && glowing > 50); /* the rays met the volume and the glow */
         assert_true(covered < (moving ? 0.7 : 0.5) * total); /* and the spans skip much of it */
         vdbt_close(&inst);
     }
+    vdbt_set_lod(0);
 }
 
 /* One voxel: one span at the voxel's value (bricks of 8 voxels, index
@@ -1105,6 +1318,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_scaled_to_nothing_costs_nothing),
         cmocka_unit_test(test_nearest_returns_voxel_values),
         cmocka_unit_test(test_matches_openvdb_samplers),
+        cmocka_unit_test(test_brick_pool_equals_tree),
+        cmocka_unit_test(test_levels_of_detail),
         cmocka_unit_test(test_double_grid),
         cmocka_unit_test(test_bounds_rotated_nonuniform),
         cmocka_unit_test(test_samples_follow_voxel_size),

@@ -72,6 +72,7 @@ class MarchOptions:
     max_steps: int = 1 << 20
     ray_type: RayType = RayType.CAMERA
     transmittance: TransmittanceMethod = TransmittanceMethod.MARCH
+    lod: int = 0
 
     def to_c(self) -> Any:
         """A new dc_march_options."""
@@ -83,6 +84,7 @@ class MarchOptions:
         c.max_steps = self.max_steps
         c.ray_type = int(self.ray_type)
         c.transmittance = int(self.transmittance)
+        c.lod = self.lod
         return c
 
     def fill_settings(self, s: Any) -> None:
@@ -113,6 +115,7 @@ class EstimateOptions:
     max_points: int = 1 << 24
     guide_points: int = 0
     guide_step_rate: float = 0.25
+    lod: int = 0
 
     def to_c(self, keep: list[Any]) -> Any:
         """A new dc_estimate_options; what it points to is appended to keep."""
@@ -128,6 +131,7 @@ class EstimateOptions:
         c.max_points = self.max_points
         c.guide_points = self.guide_points
         c.guide_step_rate = self.guide_step_rate
+        c.lod = self.lod
         if self.lights is not None:
             c.lights = self.lights.handle
             keep.append(self.lights)
@@ -139,9 +143,10 @@ class EstimateOptions:
 class PathOptions:
     """dc_path_options: the primary ray's estimate, the continuing rays'
     (None: the library's default from primary), bounces, splitting,
-    roulette and free flight; ``background`` is the radiance every
-    continuing ray that escapes sees (the host's shade callback for a scene
-    without surfaces; None: black)."""
+    roulette, free flight and the levels of detail of the continuing rays by
+    bounce (``lod_bounce``: dc_path_options.lod_bounce, at most 8 entries);
+    ``background`` is the radiance every continuing ray that escapes sees
+    (the host's shade callback for a scene without surfaces; None: black)."""
 
     primary: EstimateOptions = field(default_factory=EstimateOptions)
     indirect: EstimateOptions | None = None
@@ -150,6 +155,7 @@ class PathOptions:
     roulette_depth: int = 8
     free_flight_depth: int = 0
     background: Sequence[float] | None = None
+    lod_bounce: Sequence[int] = ()
 
     def to_c(self, keep: list[Any]) -> Any:
         """A new dc_path_options; what it points to is appended to keep."""
@@ -162,6 +168,11 @@ class PathOptions:
         c.split = self.split
         c.roulette_depth = self.roulette_depth
         c.free_flight_depth = self.free_flight_depth
+        if len(self.lod_bounce) > len(c.lod_bounce):
+            raise ValueError("PathOptions.lod_bounce: %d entries, at most %d"
+                             % (len(self.lod_bounce), len(c.lod_bounce)))
+        for i, level in enumerate(self.lod_bounce):
+            c.lod_bounce[i] = level
         if self.background is not None:
             bg = ffi.new("float[3]", [float(x) for x in self.background])
             keep.append(bg)
