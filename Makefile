@@ -16,7 +16,7 @@
 #
 # Components add themselves through fragments included below
 # (plugins/*/plugin.mk, tools/*/tool.mk, tests/*.mk, validation/*.mk,
-# python/python.mk, bench/bench.mk). A fragment appends to:
+# python/python.mk, hosts/*/host.mk, bench/bench.mk). A fragment appends to:
 #   PLUGINS          shared objects under build/plugins/
 #   TOOLS            executables under build/bin/
 #   CHECK_TARGETS    phony targets that `make check` runs (each must fail on failure)
@@ -182,6 +182,7 @@ include $(sort $(wildcard tools/*/tool.mk))
 include $(sort $(wildcard tests/*.mk))
 include $(sort $(wildcard validation/*.mk))
 include $(wildcard python/python.mk)
+include $(sort $(wildcard hosts/*/host.mk))
 include $(wildcard bench/bench.mk)
 
 plugins: $(PLUGINS)

@@ -717,3 +717,11 @@ dc_status dcpy_shade_constant(void *user, const dc_ray *ray, float t, uint32_t b
 
 /* tanf of the C library, for camera rays that match a C host's bit for bit. */
 float tanf(float x);
+
+/* The Python side of a dc_occluded_batch_fn (cffi's extern "Python",
+ * defined in decoupled/context.py): user is a handle (ffi.new_handle) of
+ * the object whose callable answers the chunk's shadow queries in one
+ * Python call, with the GIL taken for that call only. */
+extern "Python" void dcpy_occluded_batch(void *user, uint32_t n, const float *org,
+                                         const float *dir, const float *distance,
+                                         const float *time, uint8_t *blocked);

@@ -7,7 +7,7 @@ import contextlib
 import os
 import threading
 from dataclasses import dataclass
-from typing import Any, Iterator, Mapping, Sequence, Union
+from typing import Any, Callable, Iterator, Mapping, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -116,16 +116,76 @@ def shader_info(name: str, plugin_path: str | Sequence[str] | None = None) -> Sh
         return ctx.shader_info(name)
 
 
+#: A host's batched occlusion (dc_occluded_batch_fn): given the (n, 3)
+#: origins and unit directions, the (n,) distances (inf toward distant and
+#: environment lights) and times of a chunk's shadow queries, float32 views
+#: of the library's arrays valid during the call, it returns n truth values
+#: (a bool or uint8 array): True where a surface lies on org + t dir for t in
+#: (0, distance).
+OccludedBatch = Callable[[npt.NDArray[np.float32], npt.NDArray[np.float32],
+                          npt.NDArray[np.float32], npt.NDArray[np.float32]], npt.ArrayLike]
+
+
+class _Occlusion:
+    """The callable behind one batch's dcpy_occluded_batch handle, and the
+    first exception it raised (re-raised once the batch is over)."""
+
+    def __init__(self, fn: OccludedBatch) -> None:
+        self.fn = fn
+        self.error: BaseException | None = None
+        self.calls = 0
+        self.queries = 0
+
+
+@ffi.def_extern()  # type: ignore[misc]  # (cffi's decorator is untyped)
+def dcpy_occluded_batch(user: Any, n: int, org: Any, dir: Any, distance: Any, time: Any,
+                        blocked: Any) -> None:
+    """The extern "Python" dc_occluded_batch_fn: one Python call per chunk
+    of rays answers every shadow query of the chunk (the GIL is taken for
+    this call only). Exceptions are kept for the batch to raise; their
+    queries count as blocked."""
+    occ: _Occlusion = ffi.from_handle(user)
+    out = np.frombuffer(ffi.buffer(blocked, n), dtype=np.uint8)
+    if occ.error is not None:
+        out[:] = 1
+        return
+    try:
+        o = np.frombuffer(ffi.buffer(org, 12 * n), dtype=np.float32).reshape(n, 3)
+        d = np.frombuffer(ffi.buffer(dir, 12 * n), dtype=np.float32).reshape(n, 3)
+        dist = np.frombuffer(ffi.buffer(distance, 4 * n), dtype=np.float32)
+        t = np.frombuffer(ffi.buffer(time, 4 * n), dtype=np.float32)
+        answer = np.asarray(occ.fn(o, d, dist, t)).reshape(-1)
+        if answer.shape != (n,):
+            raise ValueError(f"the occlusion callback answered {answer.shape[0]} queries of {n}")
+        out[:] = answer.astype(bool)
+        occ.calls += 1
+        occ.queries += n
+    except BaseException as e:  # kept for the batch; C cannot unwind Python
+        occ.error = e
+        out[:] = 1
+
+
 @dataclass
 class EstimateResult:
     """What a batch of estimates or volume paths returns: (n, 3) float32
     radiance and transmittance, the (n,) dc_status of each ray, and the
-    AOVs (an array of :data:`AOVS_DTYPE`) when asked for."""
+    AOVs (an array of :data:`AOVS_DTYPE`) when asked for. With
+    ``continuation=True`` (:meth:`Context.estimate`) also each ray's
+    continuation, as dc_volume_path's first bounce draws it (the
+    dc_batch_out next_* outputs): ``next_scattered`` (n,) int32 (1: it
+    scatters), the next ray's ``next_org`` and unit ``next_dir`` (n, 3),
+    its ``next_weight`` (n, 3; scatter times phase over pdf) and
+    ``next_seed`` (n,) uint64."""
 
     radiance: npt.NDArray[np.float32]
     transmittance: npt.NDArray[np.float32]
     status: npt.NDArray[np.int32]
     aovs: npt.NDArray[np.void] | None = None
+    next_scattered: npt.NDArray[np.int32] | None = None
+    next_org: npt.NDArray[np.float32] | None = None
+    next_dir: npt.NDArray[np.float32] | None = None
+    next_weight: npt.NDArray[np.float32] | None = None
+    next_seed: npt.NDArray[np.uint64] | None = None
 
 
 @dataclass
@@ -438,6 +498,7 @@ class Context:
                  aovs: bool = False, threads: int | None = None, check: bool = True,
                  radiance: npt.NDArray[np.float32] | None = None,
                  transmittance: npt.NDArray[np.float32] | None = None,
+                 occluded: OccludedBatch | None = None, continuation: bool = False,
                  **ray_arrays: Any) -> EstimateResult:
         """dc_estimate_batch: single scattering and emission along every ray.
 
@@ -447,7 +508,16 @@ class Context:
         ``transmittance``: (n, 3) float32 arrays to write into (None: new).
         A failed ray raises :class:`Error` with the library's message unless
         ``check`` is False (then read ``result.status``). The GIL is
-        released for the whole batch."""
+        released for the whole batch.
+
+        ``occluded``: the host's surfaces for the shadow rays of the
+        options' light set (:data:`OccludedBatch`), asked once per chunk of
+        64 rays and worker with every light sample of the chunk (the GIL
+        is taken for that call only; an exception it raises is raised
+        here once the batch is over). None: the light set's own
+        occlusion (none from Python). ``continuation``: also draw each
+        ray's continuation (the result's ``next_*`` arrays), for hosts
+        that run the path loop themselves, wavefront by wavefront."""
         b = self._batch(rays, ray_arrays)
         keep: list[Any] = []
         opt = (options or EstimateOptions()).to_c(keep)
@@ -455,8 +525,26 @@ class Context:
         res = EstimateResult(_out3(b.count, radiance, "radiance"),
                              _out3(b.count, transmittance, "transmittance"), status)
         self._fill_results(out, res, aovs)
+        if continuation:
+            n = b.count
+            res.next_scattered = np.zeros(n, dtype=np.int32)
+            res.next_org = np.zeros((n, 3), dtype=np.float32)
+            res.next_dir = np.zeros((n, 3), dtype=np.float32)
+            res.next_weight = np.zeros((n, 3), dtype=np.float32)
+            res.next_seed = np.zeros(n, dtype=np.uint64)
+            out.next_scattered, out.next_scattered_stride = \
+                _ptr(res.next_scattered, "int32_t *"), 4
+            out.next_org, out.next_org_stride = _ptr(res.next_org, "float *"), 12
+            out.next_dir, out.next_dir_stride = _ptr(res.next_dir, "float *"), 12
+            out.next_weight, out.next_weight_stride = _ptr(res.next_weight, "float *"), 12
+            out.next_seed, out.next_seed_stride = _ptr(res.next_seed, "uint64_t *"), 8
+        occ = _Occlusion(occluded) if occluded is not None else None
+        handle = ffi.new_handle(occ) if occ is not None else ffi.NULL
+        fn = lib.dcpy_occluded_batch if occ is not None else ffi.NULL
         with self._workers(threads) as w:
-            st = lib.dc_estimate_batch(w, b.c, opt, ffi.NULL, ffi.NULL, out)
+            st = lib.dc_estimate_batch(w, b.c, opt, fn, handle, out)
+            if occ is not None and occ.error is not None:
+                raise occ.error
             self._finish(w, st, status, check)
         return res
 
