@@ -17,3 +17,21 @@ DRJIT_LIBLLVM_PATH ?= $(firstword $(wildcard /usr/lib/x86_64-linux-gnu/libLLVM.s
 LLVM_CHECK = @[ -n "$(DRJIT_LIBLLVM_PATH)" ] && [ -f "$(DRJIT_LIBLLVM_PATH)" ] || { \
     echo "$@: LLVM 19 is missing (Mitsuba's llvm_ad_rgb variant needs it): run 'make deps' (Debian's libllvm19), or set DRJIT_LIBLLVM_PATH to a libLLVM 19" >&2; \
     exit 1; }
+
+MITSUBA_DIR     := hosts/mitsuba
+MITSUBA_SCRATCH := $(BUILD)/mitsuba
+# What every Mitsuba run needs: LLVM 19 for drjit, the package and the
+# scenes module on the path, the shared data, the plugins.
+MITSUBA_ENV = DRJIT_LIBLLVM_PATH=$(DRJIT_LIBLLVM_PATH) PYTHONPATH=$(abspath python):$(abspath $(MITSUBA_DIR)) \
+    DC_DATA=$(abspath $(DC_DATA)) DC_PLUGIN_PATH=$(abspath $(BUILD)/plugins) MPLBACKEND=Agg
+
+CHECK_TARGETS += check-mitsuba
+CLEAN_DIRS    += $(MITSUBA_SCRATCH)
+
+.PHONY: check-mitsuba
+check-mitsuba: $(PY_EXT) $(PLUGINS)
+	$(VENV_CHECK)
+	$(LLVM_CHECK)
+	@rm -rf $(MITSUBA_SCRATCH)/test && mkdir -p $(MITSUBA_SCRATCH)/test
+	@$(MITSUBA_ENV) tests/run-pytest.sh $(RESULTS) mitsuba $(VENV_PYTHON) $(MITSUBA_DIR)/tests \
+	    --basetemp=$(abspath $(MITSUBA_SCRATCH))/test/tmp
