@@ -20,9 +20,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import mitsuba as mi  # type: ignore[import-not-found, import-untyped, unused-ignore]
+import mitsuba as _mi  # type: ignore[import-not-found, import-untyped, unused-ignore]
 
 import decoupled.mitsuba as dcm
+
+mi: Any = _mi  # (its stubs type the variant's arrays, which vary)
 
 
 @dataclass

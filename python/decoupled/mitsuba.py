@@ -445,7 +445,8 @@ class Renderer:
             jitter = rng.random((idx.size, 2), dtype=np.float32)
             pos = np.stack([px, py], axis=1) + jitter
             seeds = _hash64((np.uint64(seed & _MASK64) << np.uint64(40)) ^ idx.astype(np.uint64))
-            L = self._trace(scene, sensor, pos / np.array([w, h], np.float32), seeds, rng)
+            L = self._trace(scene, sensor, (pos / np.array([w, h], np.float32)).astype(np.float32),
+                            seeds, rng)
             block.put(mi.Point2f((pos + np.array([ox, oy], np.float32)).T), [],
                       mi.Color3f(L.T), mi.Float(np.ones(idx.size, np.float32)),
                       mi.Float(np.ones(idx.size, np.float32)))
@@ -544,7 +545,7 @@ class Renderer:
             parts = []
             if to_surface.any():
                 parts.append(self._surface(scene, si, R, bsdf_ctx, to_surface, width, pid, thr,
-                                           T, 1.0 - pv, tm, seed, L, rng, depth))
+                                           T, np.float32(1.0) - pv, tm, seed, L, rng, depth))
             if to_volume.any() and est.next_org is not None and est.next_dir is not None \
                     and est.next_weight is not None and est.next_seed is not None:
                 k = np.flatnonzero(to_volume)
@@ -641,7 +642,9 @@ def register() -> None:
     if variant in _REGISTERED:
         return
 
-    class DecoupledIntegrator(mi.SamplingIntegrator):  # type: ignore[misc]
+    base: Any = mi.SamplingIntegrator
+
+    class DecoupledIntegrator(base):  # type: ignore[misc]
         """Mitsuba's integrator ``decoupled`` (see the module's text)."""
 
         def __init__(self, props: Any) -> None:
@@ -700,6 +703,7 @@ def reference_media(volume: Volume, resolution: int = 64, plugin_path: str | Non
         box = mi.ScalarTransform4f(m.tolist()) @ \
             mi.ScalarTransform4f().translate(((lo + hi) / 2).tolist()) @ \
             mi.ScalarTransform4f().scale(((hi - lo) / 2).tolist())
+        medium: dict[str, Any]
         if volume.shader == "homogeneous":
             c = sampler.sample(((lo + hi) / 2).reshape(1, 3))
             st = c.sigma_s[0] + c.sigma_a[0]

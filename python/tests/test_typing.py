@@ -10,14 +10,15 @@ import pycodestyle  # type: ignore[import-untyped]  # (it ships no type hints)
 from mypy import api
 
 PYTHON = Path(__file__).resolve().parents[1]
+MITSUBA = PYTHON.parent / "hosts" / "mitsuba"
 SOURCES = [str(PYTHON / "decoupled"), str(PYTHON / "tests"), str(PYTHON / "examples"),
-           str(PYTHON / "build_ffi.py"), str(PYTHON / "setup.py")]
+           str(PYTHON / "build_ffi.py"), str(PYTHON / "setup.py"), str(MITSUBA)]
 
 
 def test_mypy_strict() -> None:
     cache = os.environ.get("DECOUPLED_TEST_SCRATCH", str(PYTHON / "build")) + "/mypy-cache"
     # The package under python/, the tests' own modules (conftest) under tests/.
-    os.environ["MYPYPATH"] = f"{PYTHON}:{PYTHON / 'tests'}:{PYTHON / 'examples'}"
+    os.environ["MYPYPATH"] = f"{PYTHON}:{PYTHON / 'tests'}:{PYTHON / 'examples'}:{MITSUBA}"
     out, err, rc = api.run(["--strict", "--cache-dir", cache, "--python-version", "3.11",
                             "--explicit-package-bases", *SOURCES])
     assert rc == 0, out + err

@@ -14,7 +14,9 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-import mitsuba as mi  # type: ignore[import-not-found, import-untyped, unused-ignore]
+import mitsuba as _mi  # type: ignore[import-not-found, import-untyped, unused-ignore]
+
+mi: Any = _mi  # (its stubs type the variant's arrays, which vary)
 
 mi.set_variant("llvm_ad_rgb")
 
@@ -59,7 +61,7 @@ def compare(name: str, ours: npt.NDArray[np.float64],
     """The z-score of every region (printed), ours against volpath's."""
     m1, s1 = region_stats(ours)
     m2, s2 = region_stats(ref)
-    z = (m1 - m2) / np.sqrt(s1 ** 2 + s2 ** 2 + 1e-30)
+    z: npt.NDArray[np.float64] = (m1 - m2) / np.sqrt(s1 ** 2 + s2 ** 2 + 1e-30)
     print(f"\n{name}: region means (ours | volpath) and z-scores")
     for i in range(z.shape[0]):
         print("  " + "  ".join(f"{a:8.5f}|{b:8.5f} z={zz:+5.2f}"
