@@ -57,7 +57,7 @@ from .options import (EstimateOptions, Estimator, MarchOptions, RayType,
 
 F32 = npt.NDArray[np.float32]
 
-__all__ = ["Volume", "check_variant", "integrator", "lights_of", "reference_media", "register",
+__all__ = ["UnsupportedError", "Volume", "check_variant", "use_llvm19", "integrator", "lights_of", "reference_media", "register",
            "volumes_from_json"]
 
 
@@ -73,6 +73,30 @@ def _mitsuba() -> tuple[Any, Any]:
     except ImportError as e:  # pragma: no cover - the environment has it
         raise ImportError("decoupled.mitsuba needs Mitsuba 3 (pip install mitsuba==3.9.1; "
                           "make deps installs it in build/venv)") from e
+
+
+#: Where Debian's libllvm19 puts LLVM 19, which drjit's LLVM backend needs
+#: (its code generation crashes with LLVM 15).
+LLVM_CANDIDATES = ("/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1",
+                   "/usr/lib/x86_64-linux-gnu/libLLVM-19.so",
+                   "/usr/lib/llvm-19/lib/libLLVM.so.1", "/usr/lib/llvm-19/lib/libLLVM-19.so.1")
+
+
+def use_llvm19() -> str:
+    """Point drjit at LLVM 19 (DRJIT_LIBLLVM_PATH) unless the variable is
+    set already, and return the path; call it before mitsuba selects an
+    llvm variant. Raises FileNotFoundError naming the package when LLVM 19
+    is not installed."""
+    given = os.environ.get("DRJIT_LIBLLVM_PATH")
+    if given:
+        return given
+    for path in LLVM_CANDIDATES:
+        if os.path.isfile(path):
+            os.environ["DRJIT_LIBLLVM_PATH"] = path
+            return path
+    raise FileNotFoundError("LLVM 19 is missing (Mitsuba's llvm_ad_rgb variant needs it; drjit's "
+                            "code generation crashes with LLVM 15): install Debian's libllvm19 "
+                            "('make deps' does) or set DRJIT_LIBLLVM_PATH to a libLLVM 19")
 
 
 def check_variant(variant: str | None = None) -> str:
@@ -500,10 +524,18 @@ class Renderer:
             lit = depth + 1 < max_depth
             go_volume = depth + 2 < max_depth
             camera = depth == 0
-            est = self.ctx.estimate(org=o, dir=d, tmin=0.0, tmax=tmax, time=tm, seed=seed,
-                                    options=self._options(camera, lit),
-                                    occluded=self.occluded if lit else None,
-                                    continuation=go_volume)
+            # The library's threads take the cores while it runs; Mitsuba's
+            # ray_test kernels for its shadow queries then run best on one
+            # JIT thread (its pool's threads would wait for a core each).
+            pool = int(dr.thread_count())
+            dr.set_thread_count(1)
+            try:
+                est = self.ctx.estimate(org=o, dir=d, tmin=0.0, tmax=tmax, time=tm, seed=seed,
+                                        options=self._options(camera, lit),
+                                        occluded=self.occluded if lit else None,
+                                        continuation=go_volume)
+            finally:
+                dr.set_thread_count(pool)
             L[pid] += thr * est.radiance
             T = est.transmittance
             # Emitters the ray reaches (surfaces' and the environment).
