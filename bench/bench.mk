@@ -3,7 +3,8 @@
 #   make bench                     everything: scaling in N, equal error, integrator
 #                                  overhead, batched evaluation, threads, grid lookups
 #                                  against a dense copy, the Python package's batches
-#                                  against dcrender (batch); a table on stdout,
+#                                  against dcrender (batch), the Mitsuba integrator
+#                                  against Mitsuba's volpath (mitsuba); a table on stdout,
 #                                  $(OUT)/bench/results.csv and PNG plots
 #   make bench BENCH_ARGS=--quick  a fast pass over the same code (smaller sweeps)
 #   make bench BENCH_LIB_DIR=DIR   measure a patched copy of lib/ kept in DIR
@@ -29,7 +30,8 @@ BENCH_PYTHON   := /usr/bin/python3
 # The batch section runs bench/batch_python.py with the project's environment
 # and the package built in place (python/python.mk).
 BENCH_PY_ARGS  := --python $(abspath $(VENV_PYTHON)) --python-path $(abspath python) \
-                  --batch-script $(abspath bench/batch_python.py)
+                  --batch-script $(abspath bench/batch_python.py) \
+                  --mitsuba-script $(abspath bench/mitsuba_bench.py) --mitsuba-path $(abspath hosts/mitsuba)
 
 BENCH_LIB_SRCS := $(wildcard $(BENCH_LIB_DIR)/*.c) plugins/homogeneous/homogeneous_shader.c
 BENCH_LIB_OBJS := $(patsubst %.c,$(BENCH_DIR)/obj/lib/%.o,$(notdir $(BENCH_LIB_SRCS)))
@@ -99,8 +101,9 @@ bench: $(BENCH_BIN) $(PLUGINS) $(TOOLS) $(PY_EXT) $(if $(filter yes,$(BENCH_BASE
 	@test -f $(DC_DATA)/vdb/wdas_cloud_sixteenth.vdb || { \
 	  echo "bench: $(DC_DATA)/vdb/wdas_cloud_sixteenth.vdb not found; set DC_DATA" >&2; exit 1; }
 	$(VENV_CHECK)
+	$(LLVM_CHECK)
 	@mkdir -p $(OUT)/bench
-	@$(BENCH_BIN) --data $(DC_DATA) --plugins $(BUILD)/plugins --out $(OUT)/bench \
+	@DRJIT_LIBLLVM_PATH=$(DRJIT_LIBLLVM_PATH) $(BENCH_BIN) --data $(DC_DATA) --plugins $(BUILD)/plugins --out $(OUT)/bench \
 	    --dcrender $(BUILD)/bin/dcrender $(BENCH_PY_ARGS) $(BENCH_ARGS) | tee $(OUT)/bench/stdout.txt; \
 	  test $${PIPESTATUS[0]} -eq 0
 	@MPLBACKEND=Agg $(BENCH_PYTHON) bench/plot.py $(OUT)/bench

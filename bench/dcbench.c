@@ -27,8 +27,10 @@ static void usage(FILE *out)
             "  --python FILE    the project's Python (build/venv/bin/python), for the batch section\n"
             "  --python-path DIR  the folder of the decoupled package (python/), for the batch section\n"
             "  --batch-script FILE  bench/batch_python.py, for the batch section\n"
+            "  --mitsuba-script FILE  bench/mitsuba_bench.py, for the mitsuba section\n"
+            "  --mitsuba-path DIR  hosts/mitsuba (the scenes module), for the mitsuba section\n"
             "  --sections LIST  comma-separated subset of scaling,error,overhead,batching,threads,\n"
-            "                   dense_copy,batch\n"
+            "                   dense_copy,batch,mitsuba\n"
             "  --regimes IDS    equal-error regimes to run (default abcde)\n"
             "  --threads N      threads for building references and sweeping (default 2)\n"
             "  --guide-points K light-guide points of the guided decoupled sweep (default 16;\n"
@@ -72,6 +74,7 @@ int main(int argc, char **argv)
         {"estimators", required_argument, NULL, 'e'},
         {"python", required_argument, NULL, 'P'},   {"python-path", required_argument, NULL, 'Y'},
         {"batch-script", required_argument, NULL, 'B'},
+        {"mitsuba-script", required_argument, NULL, 'M'}, {"mitsuba-path", required_argument, NULL, 'Z'},
         {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "h", longs, NULL)) != -1) {
@@ -83,6 +86,8 @@ int main(int argc, char **argv)
         case 'P': opt.paths.python = optarg; break;
         case 'Y': opt.paths.python_path = optarg; break;
         case 'B': opt.paths.batch_script = optarg; break;
+        case 'M': opt.paths.mitsuba_script = optarg; break;
+        case 'Z': opt.paths.mitsuba_path = optarg; break;
         case 's': sections = optarg; break;
         case 'g': opt.regimes = optarg; break;
         case 't':
@@ -116,7 +121,8 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads", "dense_copy", "batch"};
+    static const char *const known[] = {"scaling", "error", "overhead", "batching", "threads", "dense_copy", "batch",
+                                        "mitsuba"};
     if (sections) {
         char copy[256];
         snprintf(copy, sizeof copy, "%s", sections);
@@ -149,6 +155,7 @@ int main(int argc, char **argv)
     if (wants(sections, "threads")) bad |= section_threads(&opt, &res);
     if (wants(sections, "dense_copy")) bad |= section_dense_copy(&opt, &res);
     if (wants(sections, "batch")) bad |= section_batch(&opt, &res);
+    if (wants(sections, "mitsuba")) bad |= section_mitsuba(&opt, &res);
     results_close(&res);
     fprintf(stderr, "dcbench: %.0f s; results in %s\n", clock_wall() - t0, csv);
     if (bad) fprintf(stderr, "dcbench: some sections failed (see above)\n");

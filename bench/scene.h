@@ -21,6 +21,8 @@ typedef struct bench_paths {
     const char *python;     /* the project's Python (build/venv), for the batch section */
     const char *python_path; /* the folder of the decoupled package (python/) */
     const char *batch_script; /* bench/batch_python.py */
+    const char *mitsuba_script; /* bench/mitsuba_bench.py, for the mitsuba section */
+    const char *mitsuba_path;   /* hosts/mitsuba (its scenes module), for the mitsuba section */
 } bench_paths;
 
 typedef enum medium_kind {

@@ -27,5 +27,8 @@ int section_batching(const bench_options *opt, results *res);
 int section_threads(const bench_options *opt, results *res);
 int section_dense_copy(const bench_options *opt, results *res);
 int section_batch(const bench_options *opt, results *res);
+/* The Mitsuba 3 integrator against Mitsuba's volpath at equal error
+ * (bench/mitsuba_bench.py): summary keys mitsuba_speedup_ss, _ms. */
+int section_mitsuba(const bench_options *opt, results *res);
 
 #endif

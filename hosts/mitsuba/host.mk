@@ -4,7 +4,7 @@
 #   make check-mitsuba  (make check) its tests: our integrator against
 #                       Mitsuba's volpath on the same media, z-tests per
 #                       region, the homogeneous box against its closed form,
-#                       spectral variants refused
+#                       spectral variants refused (-s: the z-scores are printed)
 #
 # Mitsuba's JIT variant (llvm_ad_rgb) needs LLVM 19 (drjit's code
 # generation crashes with the system's LLVM 15): Debian's libllvm19, found
@@ -33,5 +33,5 @@ check-mitsuba: $(PY_EXT) $(PLUGINS)
 	$(VENV_CHECK)
 	$(LLVM_CHECK)
 	@rm -rf $(MITSUBA_SCRATCH)/test && mkdir -p $(MITSUBA_SCRATCH)/test
-	@$(MITSUBA_ENV) tests/run-pytest.sh $(RESULTS) mitsuba $(VENV_PYTHON) $(MITSUBA_DIR)/tests \
+	@$(MITSUBA_ENV) tests/run-pytest.sh $(RESULTS) mitsuba $(VENV_PYTHON) $(MITSUBA_DIR)/tests -s \
 	    --basetemp=$(abspath $(MITSUBA_SCRATCH))/test/tmp

@@ -114,9 +114,9 @@ def cloud(width: int = 32, height: int = 24, resolution: int = 154,
                        "bsdf": _diffuse([0.45, 0.42, 0.38])},
             "sun": {"type": "directional", "direction": [-0.5, -0.8, -0.35],
                     "irradiance": {"type": "rgb", "value": [3.0, 2.85, 2.6]}},
-            "lamp": {"type": "sphere", "center": [110.0, 60.0, 120.0], "radius": 12.0,
+            "lamp": {"type": "sphere", "center": [60.0, 150.0, 250.0], "radius": 20.0,
                      "emitter": {"type": "area",
-                                 "radiance": {"type": "rgb", "value": [4.0, 5.0, 7.0]}}}}
+                                 "radiance": {"type": "rgb", "value": [30.0, 40.0, 60.0]}}}}
     return TestScene("cloud", base, [vol],
                      {"cloud_medium": dcm.reference_media(vol, resolution=resolution)})
 
