@@ -102,7 +102,7 @@ def main() -> None:
     print(f"width={args.width}")
     print(f"height={args.height}")
     for label, depth in (("ss", 2), ("ms", -1)):
-        cache = args.out / f"mitsuba_ref_{label}_{args.width}x{args.height}_{ref_spp}.npz"
+        cache = args.out / f"mitsuba_ref2_{label}_{args.width}x{args.height}_{ref_spp}.npz"
         ref, noise = reference(mi, s.volpath(max_depth=depth), ref_spp, cache)
         print(f"{label}_reference_mean={ref.mean():.6f}")
         print(f"{label}_reference_noise_rmse={np.sqrt(noise):.6f}")

@@ -724,8 +724,9 @@ def reference_media(volume: Volume, resolution: int = 64, plugin_path: str | Non
     medium as ``volume``, for Mitsuba's volpath: the homogeneous shader as
     Mitsuba's homogeneous medium, any other shader sampled at the voxel
     centres of a grid (``resolution`` voxels along the box's longest side)
-    into gridvolumes of sigma_t and albedo (3 channels), with the
-    shader's HG g (its value at the densest voxel)."""
+    into gridvolumes of sigma_t and albedo (3 channels; empty voxels get
+    the medium's mean albedo, since Mitsuba interpolates the two grids
+    apart), with the shader's HG g (its value at the densest voxel)."""
     mi, _ = _mitsuba()
     m = volume.matrix()
     with ShaderSampler(volume.shader if volume.shader else Path(volume.plugin or "").stem,
@@ -751,8 +752,14 @@ def reference_media(volume: Volume, resolution: int = 64, plugin_path: str | Non
             pts = lattice(lo, hi, (shape[0], shape[1], shape[2]))
             c = sampler.sample(pts.reshape(-1, 3))
             st = c.sigma_s + c.sigma_a
+            # The albedo of empty voxels is the medium's mean albedo, not 0:
+            # Mitsuba interpolates the albedo grid apart from sigma_t's, and
+            # zeros there would darken every voxel at the medium's edge.
+            full = st.mean(axis=1) > 0
             with np.errstate(invalid="ignore", divide="ignore"):
                 albedo = np.where(st > 0, c.sigma_s / np.where(st > 0, st, 1), 0.0)
+            if full.any():
+                albedo[~full] = albedo[full].mean(axis=0)
             dense = int(np.argmax(st.mean(axis=1)))
             grid = (shape[2], shape[1], shape[0], 3)
             unit = mi.ScalarTransform4f(m.tolist()) @ \

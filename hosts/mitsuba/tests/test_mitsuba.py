@@ -96,6 +96,14 @@ def test_cloud_single_scattering() -> None:
     assert np.abs(z).max() < Z_MAX
 
 
+def test_cloud_all_orders() -> None:
+    s = scenes.cloud()
+    z = compare("WDAS cloud over the ground, all orders",
+                renders(s.ours(max_depth=-1, light_samples=2), 16, 4),
+                renders(s.volpath(max_depth=-1), 64, 4))
+    assert np.abs(z).max() < Z_MAX
+
+
 def test_room_all_orders() -> None:
     s = scenes.room()
     z = compare("noise cloud in a room corner, all orders",
