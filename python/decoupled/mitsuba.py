@@ -57,8 +57,8 @@ from .options import (EstimateOptions, Estimator, MarchOptions, RayType,
 
 F32 = npt.NDArray[np.float32]
 
-__all__ = ["UnsupportedError", "Volume", "check_variant", "use_llvm19", "integrator", "lights_of", "reference_media", "register",
-           "volumes_from_json"]
+__all__ = ["UnsupportedError", "Volume", "check_variant", "use_llvm19", "integrator",
+           "lights_of", "reference_media", "register", "volumes_from_json"]
 
 
 class UnsupportedError(ValueError):
