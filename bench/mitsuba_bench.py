@@ -13,6 +13,15 @@ time at which each reaches an RMSE target comes from its fit
 RMSE^2 = k / CPU over the renders whose RMSE is within 4x of that target,
 and the speed-up is volpath's time over ours.
 
+The same is measured over the cloud's pixels alone (those whose camera ray
+through the pixel centre the cloud attenuates by more than 10% and that
+meets no surface behind it: their light is the volume's alone), to an
+RMSE of 3e-3 in single scattering (those pixels are darker than the
+ground) and 1e-2 with all orders (they are not, and deep orders are
+noisy in both renderers): the
+image's RMSE is mostly the ground's, whose estimator (Mitsuba's emitter
+and BSDF samples) is the same in both renderers.
+
 Prints key=value lines for section_mitsuba.c to read.
 """
 
@@ -29,6 +38,7 @@ import numpy.typing as npt
 import decoupled.mitsuba as dcm
 
 TARGETS = (3e-2, 1e-2)
+CLOUD_TARGETS = {"ss": 3e-3, "ms": 1e-2}
 
 
 def render(mi: Any, scene: Any, spp: int, seed: int) -> tuple[npt.NDArray[np.float64], float]:
@@ -38,16 +48,42 @@ def render(mi: Any, scene: Any, spp: int, seed: int) -> tuple[npt.NDArray[np.flo
     return img, time.process_time() - start
 
 
-def reference(mi: Any, scene: Any, spp: int, path: Path) -> tuple[npt.NDArray[np.float64], float]:
-    """The reference image and the variance of its pixels' noise (cached)."""
+def reference(mi: Any, scene: Any, spp: int,
+              path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The reference image and the variance of each pixel's noise, per
+    channel (cached)."""
     if path.is_file():
         cached = np.load(path)
-        return cached["image"], float(cached["noise"])
+        return cached["image"], cached["noise"]
     halves = [render(mi, scene, spp // 2, seed)[0] for seed in (1000, 1001)]
     image = (halves[0] + halves[1]) / 2
-    noise = float(np.mean((halves[0] - halves[1]) ** 2) / 4)
+    noise = (halves[0] - halves[1]) ** 2 / 4
     np.savez(path, image=image, noise=noise)
     return image, noise
+
+
+def cloud_mask(mi: Any, scene: Any) -> npt.NDArray[np.bool_]:
+    """The pixels whose camera ray through the pixel centre the volumes of
+    the integrator decoupled of scene attenuate by more than 10% and that
+    hits no surface: their radiance is the volumes' alone."""
+    sensor = scene.sensors()[0]
+    w, h = (int(x) for x in sensor.film().crop_size())
+    y, x = np.mgrid[0:h, 0:w]
+    pos = np.stack([(x.ravel() + 0.5) / w, (y.ravel() + 0.5) / h]).astype(np.float32)
+    n = w * h
+    half = np.full(n, 0.5, np.float32)
+    ray, _ = sensor.sample_ray(mi.Float(np.zeros(n, np.float32)), mi.Float(half),
+                               mi.Point2f(pos), mi.Point2f(np.stack([half, half])))
+    org = np.ascontiguousarray(np.asarray(ray.o, dtype=np.float32).reshape(3, -1).T)
+    d = np.asarray(ray.d, dtype=np.float32).reshape(3, -1).T
+    d = np.ascontiguousarray(np.broadcast_to(d, (n, 3)))
+    ctx = scene.integrator().renderer.ctx
+    T = ctx.transmittance(org=org, dir=d, tmin=0.0, tmax=np.inf, time=0.0,
+                          seed=np.arange(n, dtype=np.uint64))
+    hit = np.asarray(scene.ray_intersect(ray).is_valid(), dtype=bool).reshape(-1)
+    hit = np.broadcast_to(hit, (n,))
+    mask: npt.NDArray[np.bool_] = ((T.mean(axis=1) < 0.9) & ~hit).reshape(h, w)
+    return mask
 
 
 def time_to(points: list[tuple[float, float]], target: float) -> float:
@@ -59,21 +95,33 @@ def time_to(points: list[tuple[float, float]], target: float) -> float:
     return k / (target * target)
 
 
-def sweep(mi: Any, scene: Any, ref: npt.NDArray[np.float64], noise: float, first: int,
-          limit: int, name: str) -> list[tuple[float, float]]:
-    """(cpu, rmse) at doubling sample counts until the lowest target."""
+def rmse(img: npt.NDArray[np.float64], ref: npt.NDArray[np.float64],
+         noise: npt.NDArray[np.float64], where: npt.NDArray[np.bool_] | None = None) -> float:
+    """The RMSE of img against ref over the pixels where (all: None), the
+    reference's own noise taken off."""
+    err = (img - ref) ** 2 - noise
+    return float(np.sqrt(max(float(np.mean(err if where is None else err[where])), 1e-12)))
+
+
+def sweep(mi: Any, scene: Any, ref: npt.NDArray[np.float64], noise: npt.NDArray[np.float64],
+          cloud: npt.NDArray[np.bool_], cloud_target: float, first: int, limit: int,
+          name: str) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
+    """(cpu, rmse) of the image and of its cloud's pixels at doubling
+    sample counts until both are below their lowest targets."""
     render(mi, scene, first, 7)  # warm: kernels compiled, buffers grown
-    points = []
+    image, clouds = [], []
     spp = first
     while spp <= limit:
         img, cpu = render(mi, scene, spp, 11 + spp)
-        rmse = float(np.sqrt(max(np.mean((img - ref) ** 2) - noise, 1e-12)))
-        points.append((cpu, rmse))
-        print(f"# {name}: {spp} spp, {cpu:.2f} s CPU, RMSE {rmse:.5f}", flush=True)
-        if rmse < min(TARGETS) / 1.5:
+        e, ec = rmse(img, ref, noise), rmse(img, ref, noise, cloud)
+        image.append((cpu, e))
+        clouds.append((cpu, ec))
+        print(f"# {name}: {spp} spp, {cpu:.2f} s CPU, RMSE {e:.5f}, over the cloud {ec:.5f}",
+              flush=True)
+        if e < min(TARGETS) / 1.5 and ec < cloud_target / 1.5:
             break
         spp *= 2
-    return points
+    return image, clouds
 
 
 def main() -> None:
@@ -101,18 +149,21 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     print(f"width={args.width}")
     print(f"height={args.height}")
+    cloud = cloud_mask(mi, s.ours(max_depth=2, threads=args.threads))
+    print(f"cloud_pixels={int(cloud.sum())}")
     for label, depth in (("ss", 2), ("ms", -1)):
-        cache = args.out / f"mitsuba_ref2_{label}_{args.width}x{args.height}_{ref_spp}.npz"
+        cache = args.out / f"mitsuba_ref3_{label}_{args.width}x{args.height}_{ref_spp}.npz"
         ref, noise = reference(mi, s.volpath(max_depth=depth), ref_spp, cache)
         print(f"{label}_reference_mean={ref.mean():.6f}")
-        print(f"{label}_reference_noise_rmse={np.sqrt(noise):.6f}")
-        ours = sweep(mi, s.ours(max_depth=depth, threads=args.threads), ref, noise, 2,
-                     64 if args.quick else 1024, f"{label} decoupled")
-        theirs = sweep(mi, s.volpath(max_depth=depth), ref, noise, 4,
-                       256 if args.quick else 8192, f"{label} volpath")
-        for target in TARGETS:
-            a, b = time_to(ours, target), time_to(theirs, target)
-            tag = f"{target:.0e}".replace("-0", "-")
+        print(f"{label}_reference_noise_rmse={np.sqrt(noise.mean()):.6f}")
+        ours, ours_cloud = sweep(mi, s.ours(max_depth=depth, threads=args.threads), ref, noise,
+                                 cloud, CLOUD_TARGETS[label], 2, 64 if args.quick else 1024, f"{label} decoupled")
+        theirs, theirs_cloud = sweep(mi, s.volpath(max_depth=depth), ref, noise, cloud,
+                                     CLOUD_TARGETS[label], 4, 256 if args.quick else 8192, f"{label} volpath")
+        for target, a_pts, b_pts, what in [(t, ours, theirs, "") for t in TARGETS] + \
+                [(CLOUD_TARGETS[label], ours_cloud, theirs_cloud, "cloud_")]:
+            a, b = time_to(a_pts, target), time_to(b_pts, target)
+            tag = f"{what}{target:.0e}".replace("-0", "-")
             print(f"{label}_ours_cpu_{tag}={a:.4f}")
             print(f"{label}_volpath_cpu_{tag}={b:.4f}")
             print(f"{label}_speedup_{tag}={b / a:.4f}")

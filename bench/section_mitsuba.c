@@ -10,6 +10,8 @@
  * and all orders.
  *   mitsuba_speedup_ss = volpath's CPU / ours at RMSE 1e-2, single scattering
  *   mitsuba_speedup_ms = the same with every order of scattering
+ *   mitsuba_speedup_ss_cloud, _ms_cloud = the same over the cloud's
+ *   pixels alone, at RMSE 3e-3 (single) and 1e-2 (all orders)
  */
 #include <math.h>
 #include <stdio.h>
@@ -18,7 +20,7 @@
 
 #include "sections.h"
 
-#define MITSUBA_KEYS 14
+#define MITSUBA_KEYS 21
 
 int section_mitsuba(const bench_options *opt, results *res)
 {
@@ -42,7 +44,9 @@ int section_mitsuba(const bench_options *opt, results *res)
     static const char *const keys[MITSUBA_KEYS] = {
         "ss_ours_cpu_3e-2", "ss_volpath_cpu_3e-2", "ss_speedup_3e-2", "ss_ours_cpu_1e-2", "ss_volpath_cpu_1e-2",
         "ss_speedup_1e-2",  "ms_ours_cpu_3e-2",    "ms_volpath_cpu_3e-2", "ms_speedup_3e-2", "ms_ours_cpu_1e-2",
-        "ms_volpath_cpu_1e-2", "ms_speedup_1e-2", "ss_reference_noise_rmse", "ms_reference_noise_rmse"};
+        "ms_volpath_cpu_1e-2", "ms_speedup_1e-2", "ss_reference_noise_rmse", "ms_reference_noise_rmse",
+        "ss_ours_cpu_cloud_3e-3", "ss_volpath_cpu_cloud_3e-3", "ss_speedup_cloud_3e-3", "ms_ours_cpu_cloud_1e-2",
+        "ms_volpath_cpu_cloud_1e-2", "ms_speedup_cloud_1e-2", "cloud_pixels"};
     double v[MITSUBA_KEYS];
     for (int k = 0; k < MITSUBA_KEYS; ++k) v[k] = NAN;
     FILE *p = popen(cmd, "r");
@@ -75,10 +79,27 @@ int section_mitsuba(const bench_options *opt, results *res)
             results_row(res, &key, e ? "cpu_s_to_rmse_1e-2" : "cpu_s_to_rmse_3e-2", r[1]);
             results_row(res, &key, e ? "speedup_1e-2" : "speedup_3e-2", r[2]);
         }
+    for (int c = 0; c < 2; ++c) {
+        const double *r = &v[14 + 3 * c];
+        static const char *const level[2] = {"3e-3", "1e-2"};
+        char what[64];
+        snprintf(what, sizeof what, "cloud %s", level[c]);
+        printf("%-18s %-9s %14.3f %14.3f %9.2fx\n", labels[c], what, r[0], r[1], r[2]);
+        row_key key = row_key_empty("mitsuba", cases[c], "decoupled");
+        snprintf(what, sizeof what, "cpu_s_to_cloud_rmse_%s", level[c]);
+        results_row(res, &key, what, r[0]);
+        key.estimator = "volpath";
+        results_row(res, &key, what, r[1]);
+        snprintf(what, sizeof what, "speedup_cloud_%s", level[c]);
+        results_row(res, &key, what, r[2]);
+    }
+    printf("(cloud: the %.0f pixels whose camera ray the cloud attenuates by more than 10%% and that see no surface)\n", v[20]);
     printf("reference noise (RMSE, taken off): %.5f single, %.5f all orders\n", v[12], v[13]);
     printf("mitsuba_speedup_ss = %.2fx (target >= 10), mitsuba_speedup_ms = %.2fx (target >= 3), at RMSE 1e-2\n",
            v[5], v[11]);
     results_summary(res, "mitsuba_speedup_ss", v[5]);
     results_summary(res, "mitsuba_speedup_ms", v[11]);
+    results_summary(res, "mitsuba_speedup_ss_cloud", v[16]);
+    results_summary(res, "mitsuba_speedup_ms_cloud", v[19]);
     return !(ok && isfinite(v[5]) && isfinite(v[11]));
 }
