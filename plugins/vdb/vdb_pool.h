@@ -57,6 +57,22 @@ public:
     /* Blocks stored (the shared constant ones included). */
     uint64_t blocks() const { return uint64_t(pool_.size()) / STRIDE; }
 
+    /* The trilinear blend of the 2x2x2 stencil whose lower corner is at d
+     * (a voxel of a block) with weights (u, v, w) in [0, 1): z, then y,
+     * then x, as BoxSampler does, so that the pool reads the tree
+     * reader's floats. */
+    static DC_POOL_INLINE float interpolate(const float *d, double u, double v, double w)
+    {
+        /* cN, N = 4a + 2b + c: the stencil's corner (i + a, j + b, k + c) */
+        const float c0 = d[0], c1 = d[1], c2 = d[SIDE], c3 = d[SIDE + 1];
+        const float c4 = d[SIDE * SIDE], c5 = d[SIDE * SIDE + 1], c6 = d[SIDE * SIDE + SIDE],
+                    c7 = d[SIDE * SIDE + SIDE + 1];
+        const double c00 = c0 + (c1 - c0) * w, c01 = c2 + (c3 - c2) * w;
+        const double c10 = c4 + (c5 - c4) * w, c11 = c6 + (c7 - c6) * w;
+        const double e0 = c00 + (c01 - c00) * v, e1 = c10 + (c11 - c10) * v;
+        return (float)(e0 + (e1 - e0) * u);
+    }
+
     /* Trilinear reconstruction at index-space point (x, y, z) (voxel
      * centres at integer coordinates), as StencilReader::trilinear. */
     DC_POOL_INLINE float trilinear(double x, double y, double z) const
@@ -65,18 +81,8 @@ public:
         const int i = floor_int(x), j = floor_int(y), k = floor_int(z);
         const float *d = block(i, j, k);
         if (!d) return background_;
-        d += offset(i, j, k);
         const double fx = i, fy = j, fz = k;
-        const double u = x - fx, v = y - fy, w = z - fz;
-        /* cN, N = 4a + 2b + c: the stencil's corner (i + a, j + b, k + c) */
-        const float c0 = d[0], c1 = d[1], c2 = d[SIDE], c3 = d[SIDE + 1];
-        const float c4 = d[SIDE * SIDE], c5 = d[SIDE * SIDE + 1], c6 = d[SIDE * SIDE + SIDE],
-                    c7 = d[SIDE * SIDE + SIDE + 1];
-        /* z, then y, then x, as BoxSampler does */
-        const double c00 = c0 + (c1 - c0) * w, c01 = c2 + (c3 - c2) * w;
-        const double c10 = c4 + (c5 - c4) * w, c11 = c6 + (c7 - c6) * w;
-        const double e0 = c00 + (c01 - c00) * v, e1 = c10 + (c11 - c10) * v;
-        return (float)(e0 + (e1 - e0) * u);
+        return interpolate(d + offset(i, j, k), x - fx, y - fy, z - fz);
     }
 
     /* The value of the voxel nearest to (x, y, z). */
@@ -146,14 +152,7 @@ public:
                 out[p] = d[0];
                 continue;
             }
-            const double u = wu[p], v = wv[p], w = ww[p];
-            const float c0 = d[0], c1 = d[1], c2 = d[SIDE], c3 = d[SIDE + 1];
-            const float c4 = d[SIDE * SIDE], c5 = d[SIDE * SIDE + 1], c6 = d[SIDE * SIDE + SIDE],
-                        c7 = d[SIDE * SIDE + SIDE + 1];
-            const double c00 = c0 + (c1 - c0) * w, c01 = c2 + (c3 - c2) * w;
-            const double c10 = c4 + (c5 - c4) * w, c11 = c6 + (c7 - c6) * w;
-            const double e0 = c00 + (c01 - c00) * v, e1 = c10 + (c11 - c10) * v;
-            out[p] = (float)(e0 + (e1 - e0) * u);
+            out[p] = interpolate(d, wu[p], wv[p], ww[p]);
         }
     }
 
