@@ -41,7 +41,7 @@
 
 #define PI 3.14159265358979323846
 
-static const bench_paths no_paths = {".", ".", ".", NULL, NULL, NULL, NULL};
+static const bench_paths no_paths = {".", ".", ".", NULL, NULL, NULL, NULL, NULL, NULL};
 
 /* The parameter interval [*t0, *t1] (t >= 0) where o + t d lies in the box. */
 static int dct_ray_box_harness(const double o[3], const double d[3], const double lo[3], const double hi[3],
@@ -723,7 +723,7 @@ static void test_shadow_section_parts(void **state)
 {
     (void)state;
     scene sc;
-    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.5f, 0.8f, 0.0f, 0, NULL, 0, 0.0f};
+    scene_options so = {MEDIUM_HOMOGENEOUS, 0, 1.5f, 0.8f, 0.0f, 0, NULL, 0, 0.0f, 0};
     assert_int_equal(scene_create(&sc, &no_paths, &so), DC_OK);
     const float pos[3] = {0.0f, 0.0f, -4.0f}, at[3] = {0, 0, 0}, up[3] = {0, 1, 0};
     camera_look_at(&sc.cam, 0, pos, at, up, 30.0f, 1.0f);
